@@ -1,0 +1,368 @@
+"""Turn a simulated school into Blender data: a collection, one armature object of ten bones per
+fish, one Action per fish, and optional bodies.
+
+Layout (docs/conventions.md): each fish's armature object sits at the core's ``position`` with
+the core's ``orientation`` as its ``rotation_quaternion``; its rest bones run from the snout at
+armature +X to the tail along -X, with each bone's local Z equal to armature +Z, so that a pose
+bone's ``rotation_euler.z`` (mode XYZ) is exactly the core's ``bone_angles``. The rest chain is
+built for a fish of length 1 and each object is scaled by its fish's body length, so all fish
+whose bones have the same proportions (with the core: all of them) share one armature and one
+body mesh.
+
+Everything a bake makes carries the custom property ``shoal_school`` = the school's name, which
+is how baking again and ``clear_school`` find it.
+"""
+
+import time
+
+import bpy
+import numpy as np
+
+from . import actions, compat, fish_mesh
+
+TAG = "shoal_school"
+BONE_NAMES = tuple("bone_%d" % k for k in range(10))
+BODY_KINDS = ('MESH', 'CONE', 'NONE', 'OBJECT')
+_ID_COLLECTIONS = ("objects", "meshes", "armatures", "actions", "materials", "collections")
+
+
+class BakeRequest:
+    """Everything one bake needs, already resolved: parameters of ``shoal.SchoolParams`` as a
+    dict, an inclusive frame range, frames per second, the school's name and its bodies."""
+
+    def __init__(self, params, frame_start, frame_end, fps, school_name="Shoal", body='MESH',
+                 body_object=""):
+        self.params = dict(params)
+        self.frame_start = frame_start
+        self.frame_end = frame_end
+        self.fps = fps
+        self.school_name = school_name
+        self.body = body
+        self.body_object = body_object or ""
+
+    @property
+    def frame_count(self):
+        return self.frame_end - self.frame_start + 1
+
+
+def channel_layout():
+    """(data_path, index, group) of every F-curve a fish's Action holds, in key-array order:
+    location (3), rotation_quaternion (4), then one Euler-Z curve per bone."""
+    rows = [("location", i, actions.OBJECT_GROUP) for i in range(3)]
+    rows += [("rotation_quaternion", i, actions.OBJECT_GROUP) for i in range(4)]
+    rows += [('pose.bones["%s"].rotation_euler' % b, 2, b) for b in BONE_NAMES]
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------
+# Validation and simulation: nothing in the scene is touched until both have succeeded.
+
+def validate(request):
+    """Raise ValueError naming the first setting that cannot be baked."""
+    name = request.school_name
+    if not isinstance(name, str) or not name.strip():
+        raise ValueError("school_name must not be empty")
+    if len(name) > 40:
+        raise ValueError("school_name must be at most 40 characters, got %d" % len(name))
+    if int(request.frame_end) < int(request.frame_start):
+        raise ValueError("frame_end (%d) must not be before frame_start (%d)"
+                         % (request.frame_end, request.frame_start))
+    if not (request.fps > 0.0 and np.isfinite(request.fps)):
+        raise ValueError("fps must be a positive number, got %r" % (request.fps,))
+    if request.body not in BODY_KINDS:
+        raise ValueError("body must be one of %s, got %r" % (", ".join(BODY_KINDS), request.body))
+    if request.body == 'OBJECT':
+        obj = bpy.data.objects.get(request.body_object)
+        if obj is None:
+            raise ValueError("body_object: no object named %r" % request.body_object)
+        if obj.type != 'MESH' or len(obj.data.vertices) == 0:
+            raise ValueError("body_object %r must be a mesh object with vertices, got a %s"
+                             % (obj.name, obj.type.lower()))
+        if obj.get(TAG) is not None:
+            raise ValueError("body_object %r belongs to a baked school; pick a mesh of your own"
+                             % obj.name)
+
+
+def simulate(request):
+    """Run the core; ValueError (from the core, naming the parameter) on bad parameters."""
+    shoal = compat.core()
+    params = shoal.SchoolParams(**request.params)
+    traj = shoal.simulate(params, request.frame_count, fps=float(request.fps))
+    return _checked_arrays(traj, request.frame_count, shoal.BONE_COUNT)
+
+
+def _checked_arrays(traj, frames, bone_count):
+    """The trajectory's arrays as float32, checked for shape and finiteness."""
+    n = int(np.asarray(traj.body_lengths).shape[0])
+    shapes = {
+        "positions": (frames, n, 3), "orientations": (frames, n, 4),
+        "bone_angles": (frames, n, bone_count), "bone_lengths": (n, bone_count),
+        "body_lengths": (n,), "tail_beat_frequency": (frames, n),
+    }
+    out = {}
+    for name, shape in shapes.items():
+        a = np.asarray(getattr(traj, name), dtype=np.float32)
+        if a.shape != shape:
+            raise RuntimeError("shoal core returned %s of shape %s, expected %s"
+                               % (name, a.shape, shape))
+        if not np.all(np.isfinite(a)):
+            raise RuntimeError("shoal core returned non-finite %s" % name)
+        out[name] = a
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Progress: wm.progress_* in the UI (a no-op in background), printed lines in background.
+
+class Progress:
+    def __init__(self, context, label):
+        self.wm = None if compat.in_background() else getattr(context, "window_manager", None)
+        self.label = label
+        self.total = 1
+        self._next_print = 0
+
+    def begin(self, total):
+        self.total = max(int(total), 1)
+        self._next_print = 0
+        if self.wm is not None:
+            self.wm.progress_begin(0, self.total)
+        self.update(0)
+
+    def update(self, done):
+        if self.wm is not None:
+            self.wm.progress_update(done)
+        elif done >= self._next_print:
+            print("shoal: %s: %d/%d fish (%d%%)" % (self.label, done, self.total,
+                                                    100 * done // self.total), flush=True)
+            self._next_print = done + max(self.total // 10, 1)
+
+    def end(self):
+        if self.wm is not None:
+            self.wm.progress_end()
+
+
+# ---------------------------------------------------------------------------------------------
+# The bake
+
+def bake_school(context, request, progress=True):
+    """Simulate and bake ``request`` into ``context.scene``, replacing that school's previous
+    bake. Raises ValueError (scene untouched) on bad settings. Returns a summary dict."""
+    t0 = time.perf_counter()
+    validate(request)
+    if context.mode != 'OBJECT':
+        raise ValueError("baking needs Object Mode (the scene is in %s)" % context.mode)
+    arrays = simulate(request)
+    t_sim = time.perf_counter() - t0
+    clear_school(request.school_name)
+    created = []
+    prog = Progress(context, "baking %s" % request.school_name) if progress else None
+    try:
+        summary = _build(context, request, arrays, created, prog)
+    except BaseException:
+        _remove([i for i in created if _alive(i)])
+        raise
+    finally:
+        if prog is not None:
+            prog.end()
+    summary["simulate_seconds"] = t_sim
+    summary["seconds"] = time.perf_counter() - t0
+    return summary
+
+
+def _alive(idblock):
+    try:
+        idblock.name
+    except ReferenceError:
+        return False
+    return True
+
+
+def _tag(idblock, name, made):
+    idblock[TAG] = name
+    made.append(idblock)
+    return idblock
+
+
+def _proportion_groups(bone_lengths, body_lengths):
+    """Fish whose bones have the same fractions of their length share one armature."""
+    fractions = bone_lengths.astype(np.float64) / body_lengths.astype(np.float64)[:, None]
+    keys = np.round(fractions, 6)
+    uniq, inverse = np.unique(keys, axis=0, return_inverse=True)
+    inverse = np.asarray(inverse).reshape(-1)
+    reps = [fractions[np.nonzero(inverse == g)[0][0]] for g in range(len(uniq))]
+    return reps, inverse
+
+
+def _continuous_quaternions(q):
+    """Flip signs so that each fish's quaternion never jumps to its antipode between frames
+    (q and -q are the same rotation, but interpolating between them spins the fish)."""
+    q = q.astype(np.float32, copy=True)
+    if len(q) > 1:
+        dots = np.einsum("fnk,fnk->fn", q[1:], q[:-1])
+        signs = np.cumprod(np.where(dots < 0.0, -1.0, 1.0), axis=0).astype(np.float32)
+        q[1:] *= signs[..., None]
+    return q
+
+
+def _build(context, request, arrays, made, prog):
+    shoal = compat.core()
+    name = request.school_name
+    snout = float(shoal.SNOUT_OFFSET)
+    positions = arrays["positions"]
+    quats = _continuous_quaternions(arrays["orientations"])
+    angles = arrays["bone_angles"]
+    body_lengths = arrays["body_lengths"]
+    frames_n, count = positions.shape[:2]
+    digits = max(3, len(str(count - 1)))
+
+    collection = _tag(bpy.data.collections.new(name), name, made)
+    context.scene.collection.children.link(collection)
+    collection["shoal_frame_start"] = int(request.frame_start)
+    collection["shoal_frame_end"] = int(request.frame_end)
+    collection["shoal_fps"] = float(request.fps)
+    collection["shoal_count"] = int(count)
+
+    reps, group_of = _proportion_groups(arrays["bone_lengths"], body_lengths)
+    rigs = []
+    for g in range(len(reps)):
+        suffix = "" if len(reps) == 1 else ".%d" % g
+        arm = _tag(bpy.data.armatures.new("%s_rig%s" % (name, suffix)), name, made)
+        arm.display_type = 'STICK'
+        rigs.append(arm)
+
+    fish = []
+    for i in range(count):
+        obj = _tag(bpy.data.objects.new("%s_%0*d" % (name, digits, i), rigs[group_of[i]]),
+                   name, made)
+        obj.rotation_mode = 'QUATERNION'
+        obj.location = positions[0, i]
+        obj.rotation_quaternion = quats[0, i]
+        obj.scale = (float(body_lengths[i]),) * 3
+        collection.objects.link(obj)
+        fish.append(obj)
+
+    for g, fractions in enumerate(reps):
+        _build_bones(context, fish[int(np.nonzero(group_of == g)[0][0])], fractions, snout)
+    context.view_layer.update()  # gives every fish object its pose
+    for obj in fish:
+        for pbone in obj.pose.bones:
+            pbone.rotation_mode = 'XYZ'
+
+    if request.body != 'NONE':
+        _add_bodies(request, fish, reps, group_of, collection, snout, made)
+
+    # Keys: (N, channels, 2F) rows of (frame, value) pairs, written one F-curve at a time.
+    frames = np.arange(request.frame_start, request.frame_end + 1, dtype=np.float32)
+    values = np.concatenate([positions, quats, angles], axis=2).transpose(1, 2, 0)
+    co = actions.interleave(frames, values)
+    layout = channel_layout()
+    if prog is not None:
+        prog.begin(count)
+    for i, obj in enumerate(fish):
+        channels = actions.new_object_action(obj, "%s_action" % obj.name)
+        _tag(channels.action, name, made)
+        for c, (path, index, group) in enumerate(layout):
+            actions.write_keys(channels.add(path, index, group), co[i, c])
+        if prog is not None and (i + 1) % 10 == 0:
+            prog.update(i + 1)
+    if prog is not None:
+        prog.update(count)
+    context.scene.frame_set(context.scene.frame_current)
+    return {
+        "school": name, "collection": collection.name, "fish": count, "frames": frames_n,
+        "keys": count * len(layout) * frames_n, "curves": count * len(layout),
+    }
+
+
+def _build_bones(context, obj, fractions, snout):
+    """Make the ten-bone rest chain of ``obj``'s armature in Edit Mode (the only way to add
+    bones), then return to Object Mode with the previous active object restored."""
+    view_layer = context.view_layer
+    previous = view_layer.objects.active
+    view_layer.objects.active = obj
+    bpy.ops.object.mode_set(mode='EDIT')
+    try:
+        edit_bones = obj.data.edit_bones
+        x = snout
+        parent = None
+        for k, bone_name in enumerate(BONE_NAMES):
+            bone = edit_bones.new(bone_name)
+            bone.head = (x, 0.0, 0.0)
+            x -= float(fractions[k])
+            bone.tail = (x, 0.0, 0.0)
+            bone.align_roll((0.0, 0.0, 1.0))  # bone Z = armature +Z: Euler Z is the bend
+            if parent is not None:
+                bone.parent = parent
+                bone.use_connect = True
+            parent = bone
+    finally:
+        bpy.ops.object.mode_set(mode='OBJECT')
+        view_layer.objects.active = previous
+
+
+def _add_bodies(request, fish, reps, group_of, collection, snout, made):
+    name = request.school_name
+    material = None
+    meshes = []
+    for g, fractions in enumerate(reps):
+        suffix = "" if len(reps) == 1 else ".%d" % g
+        mesh_name = "%s_body%s" % (name, suffix)
+        if request.body == 'MESH':
+            mesh = fish_mesh.fish_body_mesh(mesh_name, snout)
+        elif request.body == 'CONE':
+            mesh = fish_mesh.cone_mesh(mesh_name, snout)
+        else:
+            source = bpy.data.objects[request.body_object].data
+            mesh = fish_mesh.fitted_copy(source, mesh_name, snout)
+        _tag(mesh, name, made)
+        if request.body in ('MESH', 'CONE'):
+            if material is None:
+                material = _tag(fish_mesh.fish_material("%s_skin" % name), name, made)
+            mesh.materials.append(material)
+        meshes.append(mesh)
+    deform = request.body != 'CONE'  # cones are rigid previews: no modifier to evaluate
+    bound = set()
+    for i, arm_obj in enumerate(fish):
+        g = int(group_of[i])
+        body = _tag(bpy.data.objects.new(arm_obj.name + "_body", meshes[g]), name, made)
+        body.parent = arm_obj
+        collection.objects.link(body)
+        if deform:
+            if g not in bound:
+                fish_mesh.bind_to_bones(body, BONE_NAMES, reps[g], snout)
+                bound.add(g)
+            mod = body.modifiers.new("Armature", 'ARMATURE')
+            mod.object = arm_obj
+            mod.use_vertex_groups = True
+            mod.use_bone_envelopes = False
+
+
+# ---------------------------------------------------------------------------------------------
+# Finding and removing a school
+
+def school_ids(name):
+    """Every local data-block tagged as part of school ``name``."""
+    found = []
+    for attr in _ID_COLLECTIONS:
+        for idblock in getattr(bpy.data, attr):
+            if idblock.library is None and idblock.get(TAG) == name:
+                found.append(idblock)
+    return found
+
+
+def school_names():
+    """Names of the schools baked in this file, from their collections."""
+    return sorted({c[TAG] for c in bpy.data.collections if c.get(TAG) is not None})
+
+
+def _remove(ids):
+    if ids:
+        bpy.data.batch_remove(ids)
+
+
+def clear_school(name):
+    """Remove school ``name``: its objects, armatures, meshes, Actions, materials and collection.
+    Returns how many data-blocks were removed (0 if there was no such school)."""
+    ids = school_ids(name)
+    _remove(ids)
+    return len(ids)

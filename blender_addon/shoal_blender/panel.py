@@ -1,0 +1,96 @@
+"""The "Shoal" tab of the 3D View's sidebar: the scene's school settings and the two buttons."""
+
+import bpy
+
+from . import bake, properties
+
+#: Shown in the main panel; every other parameter of the core is under "Behaviour".
+MAIN_PARAMS = ("count", "seed", "body_length", "body_length_spread", "swimming_number")
+
+
+class SHOAL_PT_school(bpy.types.Panel):
+    bl_label = "Fish School"
+    bl_idname = "SHOAL_PT_school"
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Shoal"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        settings = context.scene.shoal
+        layout.prop(settings, "school_name")
+        col = layout.column(align=True)
+        for name in MAIN_PARAMS:
+            if name in properties.PARAM_NAMES:
+                col.prop(settings, name)
+        col = layout.column()
+        col.prop(settings, "body")
+        if settings.body == 'OBJECT':
+            col.prop(settings, "body_object")
+        row = layout.row(align=True)
+        row.scale_y = 1.4
+        row.operator("shoal.bake_school", icon='RENDER_ANIMATION')
+        row.operator("shoal.clear_school", text="", icon='TRASH')
+        names = bake.school_names()
+        if names:
+            layout.label(text="Baked: " + ", ".join(names), icon='OUTLINER_COLLECTION')
+
+
+class SHOAL_PT_frames(bpy.types.Panel):
+    bl_label = "Frames"
+    bl_idname = "SHOAL_PT_frames"
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Shoal"
+    bl_parent_id = "SHOAL_PT_school"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        settings = context.scene.shoal
+        layout.prop(settings, "use_scene_frames")
+        col = layout.column(align=True)
+        col.enabled = not settings.use_scene_frames
+        col.prop(settings, "frame_start")
+        col.prop(settings, "frame_end")
+        layout.prop(settings, "use_scene_fps")
+        row = layout.row()
+        row.enabled = not settings.use_scene_fps
+        row.prop(settings, "fps")
+
+
+class SHOAL_PT_behaviour(bpy.types.Panel):
+    bl_label = "Behaviour"
+    bl_idname = "SHOAL_PT_behaviour"
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Shoal"
+    bl_parent_id = "SHOAL_PT_school"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        settings = context.scene.shoal
+        col = layout.column(align=True)
+        for name in properties.PARAM_NAMES:
+            if name not in MAIN_PARAMS:
+                col.prop(settings, name)
+
+
+CLASSES = (SHOAL_PT_school, SHOAL_PT_frames, SHOAL_PT_behaviour)
+
+
+def register():
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+
+
+def unregister():
+    for cls in reversed(CLASSES):
+        bpy.utils.unregister_class(cls)

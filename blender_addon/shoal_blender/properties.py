@@ -1,0 +1,198 @@
+"""Blender properties generated from the core's parameter table, and the scene's settings.
+
+``shoal.SchoolParams.fields()`` gives each parameter's name, type, default, range, unit and
+description; every Blender property below is made from that, so the add-on never falls out of
+step with the core. Two flavours:
+
+* the scene's ``ShoalSettings`` (saved in the .blend): hard limits = the core's ranges, so the
+  panel cannot hold a value the core would refuse;
+* the operator's properties: soft limits only, so that a script passing an out-of-range value
+  gets the core's ValueError (reported as an ERROR) instead of Blender clamping it silently.
+"""
+
+import bpy
+from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
+                       StringProperty)
+
+from . import compat
+
+INT32_MAX = 2**31 - 1
+
+# How each unit of the core's table shows in Blender: a float subtype where Blender has one
+# (it then displays and converts the unit itself), else the unit is written after the name.
+_SUBTYPES = {"m": 'DISTANCE', "rad": 'ANGLE', "s": 'TIME_ABSOLUTE', "fraction": 'FACTOR'}
+_NO_SUFFIX = {"", "fish"}
+
+BODY_ITEMS = (
+    ('MESH', "Fish Mesh", "A low-poly carangiform body that bends with the bones"),
+    ('CONE', "Cones", "A rigid cone per fish pointing along its body: fast previews"),
+    ('OBJECT', "Custom Mesh", "A copy of your own mesh (snout toward +X, back toward +Z), "
+     "fitted to each fish's length and bound to the bones"),
+    ('NONE', "None", "Armatures only"),
+)
+
+
+class Field:
+    """One row of the core's parameter table."""
+
+    def __init__(self, name, kind, default, lo, hi, unit, doc):
+        self.name, self.kind, self.default = name, kind, default
+        self.min, self.max, self.unit, self.doc = lo, hi, unit or "", doc or ""
+
+    @property
+    def is_int(self):
+        if self.kind:
+            return self.kind in ("int", "seed", "integer")
+        return isinstance(self.default, int) and not isinstance(self.default, bool)
+
+
+def _get(row, *names, default=None):
+    for n in names:
+        if isinstance(row, dict) and n in row:
+            return row[n]
+        if not isinstance(row, dict) and hasattr(row, n):
+            return getattr(row, n)
+    return default
+
+
+def core_fields():
+    """The core's parameter table as ``Field`` rows, in the core's order."""
+    shoal = compat.core()
+    table = shoal.SchoolParams.fields()
+    rows = table.items() if isinstance(table, dict) else ((None, r) for r in table)
+    fields = []
+    for key, row in rows:
+        name = key if key is not None else _get(row, "name")
+        rng = _get(row, "range")
+        lo = _get(row, "min", "minimum", default=rng[0] if rng else None)
+        hi = _get(row, "max", "maximum", default=rng[1] if rng else None)
+        fields.append(Field(
+            name, _get(row, "type", "kind", default=""), _get(row, "default", "default_value"),
+            lo, hi, _get(row, "unit", "units", default=""),
+            _get(row, "description", "doc", "help", default="")))
+    return fields
+
+
+def _label(field):
+    label = field.name.replace("_", " ").title()
+    if field.unit not in _NO_SUFFIX and field.unit not in _SUBTYPES:
+        label += " (%s)" % field.unit
+    return label
+
+
+def _description(field):
+    doc = field.doc[:1].upper() + field.doc[1:]
+    unit = " %s" % field.unit if field.unit not in _NO_SUFFIX else ""
+    return "%s. Range %g - %g%s" % (doc.rstrip("."), field.min, field.max, unit)
+
+
+def _float_precision(field):
+    ref = min(abs(v) for v in (field.default, field.max, field.min) if v) if any(
+        (field.default, field.max, field.min)) else 1.0
+    digits = 3
+    while ref < 10.0 ** (1 - digits) and digits < 6:
+        digits += 1
+    return digits
+
+
+def _soft_max(field, hi):
+    default = abs(float(field.default or 0.0))
+    if default > 0.0 and hi > 100.0 * default:
+        return min(hi, 10.0 * default)
+    return hi
+
+
+def make_property(field, hard_limits):
+    """A bpy.props property for ``field``; ``hard_limits`` False gives soft limits only."""
+    lo, hi = field.min, field.max
+    common = dict(name=_label(field), description=_description(field))
+    if not hard_limits:
+        common["options"] = {'SKIP_SAVE'}
+    if field.is_int:
+        lo_i, hi_i = int(max(lo, -INT32_MAX)), int(min(hi, INT32_MAX))
+        default = int(min(max(field.default, lo_i), hi_i))
+        limits = dict(soft_min=lo_i, soft_max=int(_soft_max(field, hi_i)))
+        if hard_limits:
+            limits.update(min=lo_i, max=hi_i)
+        return IntProperty(default=default, **common, **limits)
+    limits = dict(soft_min=float(lo), soft_max=float(_soft_max(field, hi)))
+    if hard_limits:
+        limits.update(min=float(lo), max=float(hi))
+    subtype = _SUBTYPES.get(field.unit, 'NONE')
+    step = max(1, min(100, int(round(abs(float(field.default or 1.0)) * 10.0))))
+    return FloatProperty(default=float(field.default), subtype=subtype,
+                         precision=_float_precision(field), step=step, **common, **limits)
+
+
+FIELDS = core_fields()
+PARAM_NAMES = tuple(f.name for f in FIELDS)
+
+
+def param_annotations(hard_limits):
+    return {f.name: make_property(f, hard_limits) for f in FIELDS}
+
+
+def _poll_body_object(_self, obj):
+    return obj.type == 'MESH' and obj.get("shoal_school") is None
+
+
+def _settings_annotations():
+    ann = {
+        "school_name": StringProperty(
+            name="School", default="Shoal", maxlen=40,
+            description="Name of the school: its collection and the prefix of its objects. "
+            "Baking again under the same name replaces that school"),
+        "body": EnumProperty(name="Body", items=BODY_ITEMS, default='MESH',
+                             description="What each fish's armature carries"),
+        "body_object": PointerProperty(
+            name="Body Object", type=bpy.types.Object, poll=_poll_body_object,
+            description="Mesh used as every fish's body when Body is Custom Mesh"),
+        "use_scene_frames": BoolProperty(
+            name="Scene Frame Range", default=True,
+            description="Bake the scene's frame range; off: the range below"),
+        "frame_start": IntProperty(name="Start", default=1, min=0, max=1048574,
+                                   description="First frame of the bake"),
+        "frame_end": IntProperty(name="End", default=250, min=0, max=1048574,
+                                 description="Last frame of the bake"),
+        "use_scene_fps": BoolProperty(
+            name="Scene Frame Rate", default=True,
+            description="Simulate at the scene's frame rate; off: the rate below"),
+        "fps": FloatProperty(name="FPS", default=24.0, min=0.001, max=1000.0, precision=3,
+                             description="Frames per second of the simulation (one key a frame)"),
+    }
+    ann.update(param_annotations(hard_limits=True))
+    return ann
+
+
+ShoalSettings = type("ShoalSettings", (bpy.types.PropertyGroup,), {
+    "__annotations__": _settings_annotations(),
+    "__doc__": "Settings of a school bake, saved with the scene",
+})
+
+
+def scene_frame_range(scene, settings):
+    if settings.use_scene_frames:
+        return scene.frame_start, scene.frame_end
+    return settings.frame_start, settings.frame_end
+
+
+def scene_fps(scene, settings):
+    if settings.use_scene_fps:
+        return scene.render.fps / scene.render.fps_base
+    return settings.fps
+
+
+CLASSES = (ShoalSettings,)
+
+
+def register():
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+    bpy.types.Scene.shoal = PointerProperty(type=ShoalSettings, name="Shoal",
+                                            description="Fish school bake settings")
+
+
+def unregister():
+    del bpy.types.Scene.shoal
+    for cls in reversed(CLASSES):
+        bpy.utils.unregister_class(cls)
