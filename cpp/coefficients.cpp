@@ -1,0 +1,51 @@
+#include "coefficients.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace shoal {
+
+Coefficients make_coefficients(const SchoolParams& p) {
+  constexpr double kDegree = 3.14159265358979323846 / 180.0;
+  Coefficients c{};
+  c.drag = float(p.drag);
+  c.alignment = float(p.alignment);
+  c.spacing = float(p.spacing);
+  c.attraction = float(p.attraction);
+  c.centring = float(p.centring);
+  c.avoidance = float(p.avoidance);
+  c.optimal_distance = float(p.optimal_distance);
+  c.collision_distance = float(p.collision_distance);
+  // A body is a slender rod about one length long: two fish one behind the other touch when
+  // their centres are a body length apart, two side by side only when they are a body width
+  // apart. Personal space is therefore an ellipsoid, collision_distance to the side and
+  // collision_distance + 0.6 L fore and aft, so that in line they keep clear of each other.
+  c.fore_aft_reach = float(p.collision_distance + 0.6);
+  c.perception_radius = float(p.perception_radius);
+  c.cos_half_view = float(std::cos(0.5 * p.field_of_view * kDegree));
+  c.max_acceleration = float(p.max_acceleration);
+  c.min_speed = float(p.min_speed);
+  c.max_speed = float(p.max_speed);
+  c.cruise_speed = float(p.cruise_speed);
+  c.min_turn_radius = float(p.min_turn_radius);
+  c.max_turn_rate = float(p.max_turn_rate);
+  c.sin_max_pitch = float(std::sin(p.max_pitch));
+  c.max_bank = float(p.max_bank);
+  c.bank_gain = float(p.bank_gain);
+  c.turn_bend = float(p.turn_bend);
+  c.max_bend = float(p.max_bend);
+  c.turn_smoothing = float(p.turn_smoothing);
+  c.wander = float(p.wander);
+  c.min_frequency = float(p.min_tail_beat_frequency);
+  c.max_frequency = float(p.max_tail_beat_frequency);
+  c.boundary = p.boundary;
+  for (int a = 0; a < 3; ++a) {
+    c.boundary_center[a] = float(p.boundary_center[a]);
+    c.boundary_size[a] = float(p.boundary_size[a]);
+  }
+  c.boundary_strength = float(p.boundary_strength);
+  c.boundary_margin = float(p.boundary_margin);
+  return c;
+}
+
+}  // namespace shoal

@@ -1,0 +1,45 @@
+// The model's coefficients in the form the inner loops use: single precision, angles as
+// cosines and sines, every length still in body lengths (each fish scales by its own).
+#pragma once
+
+#include "params.h"
+
+namespace shoal {
+
+struct Coefficients {
+  float drag;                 // 1/s
+  float alignment;            // 1/s
+  float spacing;              // 1/s^2
+  float attraction;           // 1/s^2
+  float centring;             // 1/s^2
+  float avoidance;            // 1/s^2
+  float optimal_distance;     // L
+  float collision_distance;   // L, lateral radius of personal space
+  float fore_aft_reach;       // L, fore-aft radius of personal space
+  float perception_radius;    // L
+  float cos_half_view;        // cosine of half the field of view
+  float max_acceleration;     // L/s^2
+  float min_speed;            // L/s
+  float max_speed;            // L/s
+  float cruise_speed;         // L/s
+  float min_turn_radius;      // L
+  float max_turn_rate;        // rad/s
+  float sin_max_pitch;        // sine of the steepest climb
+  float max_bank;             // rad
+  float bank_gain;            // s
+  float turn_bend;            // dimensionless
+  float max_bend;             // rad
+  float turn_smoothing;       // s
+  float wander;               // rad/s^0.5
+  float min_frequency;        // Hz
+  float max_frequency;        // Hz
+  BoundaryShape boundary;
+  float boundary_center[3];   // m
+  float boundary_size[3];     // m
+  float boundary_strength;    // 1/s^2
+  float boundary_margin;      // L
+};
+
+Coefficients make_coefficients(const SchoolParams& p);
+
+}  // namespace shoal

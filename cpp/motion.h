@@ -1,0 +1,49 @@
+// Locomotion of one fish: speed from drag and propulsion, heading turned at a limited rate,
+// the position moved, the tail-beat phase advanced; and the body frame and bone angles that
+// follow from that state.
+#pragma once
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
+
+#include <array>
+
+#include "coefficients.h"
+#include "swim_wave.h"
+
+namespace shoal {
+
+/// The state of one fish that a step advances.
+struct Kinematics {
+  glm::vec3 position{0.0f};          // m, the reference point (docs/conventions.md)
+  glm::vec3 heading{1.0f, 0.0f, 0.0f};  // unit body axis, snout-ward
+  float speed = 0.0f;                // m/s, along the heading
+  float phase = 0.0f;                // rad in [0, 2 pi), tail-beat phase
+  float yaw_rate = 0.0f;             // rad/s, smoothed, positive turning left
+};
+
+/// What does not change during a fish's life.
+struct FishTraits {
+  float length;           // m
+  float swimming_number;  // Nagai's Sw = U / (f l)
+};
+
+/// Tail-beat frequency (Hz) from Nagai's swimming number: Sw = U / (f l), so f = U / (Sw l),
+/// clamped to the physiological range.
+float tail_beat_frequency(float speed, const FishTraits& fish, const Coefficients& c);
+
+/// Advances one fish by dt (s) under the allocated steering (m/s^2) and a heading-noise sample
+/// (two standard normal numbers). `smoothing` is 1 - exp(-dt / turn_smoothing).
+Kinematics integrate(const Kinematics& now, const FishTraits& fish, const glm::vec3& steering,
+                     float noise_left, float noise_up, float dt, float smoothing,
+                     const Coefficients& c);
+
+/// Body frame as a unit quaternion (fish frame to world): forward along the heading, dorsal
+/// side up, banked into the turn.
+glm::quat body_orientation(const glm::vec3& heading, float yaw_rate, const Coefficients& c);
+
+/// Bone angles (rad, docs/conventions.md) of a fish in the given state.
+void bone_angles(const Kinematics& state, const FishTraits& fish, const WaveShape& wave,
+                 const Coefficients& c, float* out_angles);
+
+}  // namespace shoal

@@ -1,0 +1,118 @@
+#include "params.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace shoal {
+
+namespace {
+
+std::string format_value(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+
+[[noreturn]] void fail(const std::string& what) { throw std::invalid_argument(what); }
+
+const ParamInfo* find_info(const std::string& name) {
+  for (const ParamInfo& info : param_table()) {
+    if (name == info.name) return &info;
+  }
+  return nullptr;
+}
+
+void require_finite(const char* name, double v) {
+  if (!std::isfinite(v)) fail(std::string(name) + " must be finite, got " + format_value(v));
+}
+
+void validate_boundary(const SchoolParams& p) {
+  const int shape = static_cast<int>(p.boundary);
+  if (shape < 0 || shape > 2) fail("boundary must be none, box or sphere, got " + format_value(shape));
+  for (int a = 0; a < 3; ++a) {
+    require_finite("boundary_center", p.boundary_center[a]);
+    require_finite("boundary_size", p.boundary_size[a]);
+    if (p.boundary_size[a] <= 0.0) {
+      fail("boundary_size must be positive (m), got " + format_value(p.boundary_size[a]));
+    }
+  }
+}
+
+void require_order(const char* low_name, double low, const char* high_name, double high) {
+  if (low > high) {
+    fail(std::string(low_name) + " (" + format_value(low) + ") must not exceed " + high_name +
+         " (" + format_value(high) + ")");
+  }
+}
+
+}  // namespace
+
+const std::vector<ParamInfo>& param_table() {
+#define SHOAL_TYPE_NAME_INT "int"
+#define SHOAL_TYPE_NAME_SEED "seed"
+#define SHOAL_TYPE_NAME_REAL "real"
+#define SHOAL_INFO(name, type, def, lo, hi, unit, doc) \
+  ParamInfo{#name, SHOAL_TYPE_NAME_##type, double(def), double(lo), double(hi), unit, doc},
+  static const std::vector<ParamInfo> table = {SHOAL_PARAMS(SHOAL_INFO)};
+#undef SHOAL_INFO
+#undef SHOAL_TYPE_NAME_INT
+#undef SHOAL_TYPE_NAME_SEED
+#undef SHOAL_TYPE_NAME_REAL
+  return table;
+}
+
+bool get_param(const SchoolParams& p, const std::string& name, double* out_value) {
+#define SHOAL_GET(field, type, def, lo, hi, unit, doc) \
+  if (name == #field) {                                \
+    *out_value = static_cast<double>(p.field);         \
+    return true;                                       \
+  }
+  SHOAL_PARAMS(SHOAL_GET)
+#undef SHOAL_GET
+  return false;
+}
+
+bool set_param(SchoolParams* p, const std::string& name, double value) {
+  if (find_info(name) == nullptr) return false;
+  validate_param(name, value);
+#define SHOAL_SET(field, type, def, lo, hi, unit, doc)        \
+  if (name == #field) {                                       \
+    p->field = static_cast<decltype(p->field)>(value);        \
+    return true;                                              \
+  }
+  SHOAL_PARAMS(SHOAL_SET)
+#undef SHOAL_SET
+  return false;
+}
+
+void validate_param(const std::string& name, double value) {
+  const ParamInfo* info = find_info(name);
+  if (info == nullptr) fail("unknown parameter " + name);
+  const std::string unit = info->unit[0] ? std::string(" ") + info->unit : std::string();
+  const std::string range = "[" + format_value(info->min) + ", " + format_value(info->max) + "]";
+  if (!(value >= info->min && value <= info->max)) {  // also rejects NaN
+    fail(name + " must be in " + range + unit + ", got " + format_value(value));
+  }
+  if (std::string(info->type) != "real" && value != std::floor(value)) {
+    fail(name + " must be a whole number in " + range + ", got " + format_value(value));
+  }
+}
+
+void validate(const SchoolParams& p) {
+#define SHOAL_CHECK(field, type, def, lo, hi, unit, doc) \
+  validate_param(#field, static_cast<double>(p.field));
+  SHOAL_PARAMS(SHOAL_CHECK)
+#undef SHOAL_CHECK
+  require_order("min_speed", p.min_speed, "cruise_speed", p.cruise_speed);
+  require_order("cruise_speed", p.cruise_speed, "max_speed", p.max_speed);
+  require_order("min_tail_beat_frequency", p.min_tail_beat_frequency, "max_tail_beat_frequency",
+                p.max_tail_beat_frequency);
+  require_order("collision_distance", p.collision_distance, "perception_radius",
+                p.perception_radius);
+  require_order("optimal_distance", p.optimal_distance, "perception_radius", p.perception_radius);
+  validate_boundary(p);
+}
+
+}  // namespace shoal

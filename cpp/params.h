@@ -1,0 +1,130 @@
+// School parameters: one table of every coefficient, its unit, default, range and meaning.
+//
+// The table below is the single source of truth. The struct, its defaults, the validation and
+// the Python keyword arguments (with their documentation) are all generated from it, so a
+// parameter cannot exist in one place and be missing from another.
+//
+// Lengths written "L" are in body lengths: each fish multiplies them by its own length, so a
+// school of 5 cm minnows and a school of 1 m tuna behave alike with the same numbers.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace shoal {
+
+/// Upper bound on the number of fish in one school (memory: about 300 bytes per fish).
+constexpr int kMaxCount = 1000000;
+
+enum class BoundaryShape : int { kNone = 0, kBox = 1, kSphere = 2 };
+
+// X(name, type, default, min, max, unit, description)
+// type: INT, SEED, REAL. Ranges are closed intervals.
+#define SHOAL_PARAMS(X)                                                                          \
+  X(count, INT, 100, 1, kMaxCount, "fish", "number of fish in the school")                      \
+  X(seed, SEED, 0, 0, 9007199254740991.0, "", "random seed: same seed, same school, bit for bit") \
+  X(body_length, REAL, 0.2, 0.005, 20.0, "m", "mean body length, snout to tail tip")             \
+  X(body_length_spread, REAL, 0.1, 0.0, 0.3, "fraction",                                         \
+    "standard deviation of body length as a fraction of the mean (truncated at 3 sigma)")        \
+  X(swimming_number, REAL, 0.7, 0.2, 1.2, "",                                                    \
+    "Nagai's swimming number Sw = U / (f l): body lengths travelled per tail beat; "             \
+    "carangiform fish 0.55 - 0.8")                                                               \
+  X(swimming_number_spread, REAL, 0.05, 0.0, 0.3, "fraction",                                    \
+    "standard deviation of each fish's Sw as a fraction of the mean (truncated at 3 sigma)")     \
+  X(min_tail_beat_frequency, REAL, 0.5, 0.05, 50.0, "Hz",                                        \
+    "lowest tail-beat frequency: a hovering fish still beats this slowly")                       \
+  X(max_tail_beat_frequency, REAL, 25.0, 0.1, 100.0, "Hz",                                       \
+    "highest tail-beat frequency (muscle limit, about 25 Hz for a 20 cm fish)")                  \
+  X(tail_amplitude, REAL, 0.2, 0.0, 0.4, "L",                                                    \
+    "peak-to-peak sideways swing of the tail tip at cruise (Bainbridge: about 0.2 L)")           \
+  X(wavelength, REAL, 1.0, 0.5, 2.0, "L", "body wavelength (carangiform 0.9 - 1.2 L)")           \
+  X(cruise_speed, REAL, 2.0, 0.05, 20.0, "L/s",                                                  \
+    "speed a lone fish settles at: propulsion / drag")                                           \
+  X(min_speed, REAL, 0.3, 0.0, 20.0, "L/s", "slowest a fish swims")                              \
+  X(max_speed, REAL, 10.0, 0.1, 25.0, "L/s", "fastest a fish swims (burst about 10 L/s)")         \
+  X(drag, REAL, 2.0, 0.01, 100.0, "1/s",                                                         \
+    "viscous drag gamma / m: speed relaxes toward cruise in 1 / drag seconds")                   \
+  X(alignment, REAL, 2.0, 0.0, 100.0, "1/s",                                                     \
+    "head-axis term beta: rate of turning toward the mean heading of visible neighbours")        \
+  X(spacing, REAL, 4.0, 0.0, 1000.0, "1/s^2",                                                    \
+    "a1: spring toward the optimal distance from the nearest neighbour")                         \
+  X(attraction, REAL, 1.0, 0.0, 1000.0, "1/s^2",                                                 \
+    "a2: schooling spring toward the optimal distance, averaged over visible neighbours")        \
+  X(centring, REAL, 0.02, 0.0, 100.0, "1/s^2",                                                   \
+    "g: pull toward the school's centre (keeps stragglers from being lost)")                      \
+  X(avoidance, REAL, 60.0, 0.0, 10000.0, "1/s^2",                                                \
+    "collision avoidance: push out of a neighbour's personal space")                              \
+  X(optimal_distance, REAL, 0.7, 0.05, 10.0, "L",                                                \
+    "preferred distance to neighbours (nearest-neighbour distance 0.5 - 1 L)")                   \
+  X(collision_distance, REAL, 0.3, 0.01, 5.0, "L",                                               \
+    "lateral radius of a fish's personal space (fore-aft it reaches a body length)")             \
+  X(perception_radius, REAL, 1.5, 0.1, 20.0, "L", "how far a fish notices its neighbours")         \
+  X(field_of_view, REAL, 270.0, 0.0, 360.0, "deg",                                               \
+    "visual field; the rest is a blind sector behind (the lateral line still senses it)")        \
+  X(max_acceleration, REAL, 30.0, 0.1, 1000.0, "L/s^2",                                          \
+    "Reynolds' acceleration budget shared by the prioritised steering requests")                 \
+  X(min_turn_radius, REAL, 0.1, 0.01, 10.0, "L", "tightest routine turn (Webb: 0.1 - 0.2 L)")     \
+  X(max_turn_rate, REAL, 10.0, 0.1, 100.0, "rad/s", "fastest a fish yaws or pitches")             \
+  X(max_pitch, REAL, 0.5, 0.0, 1.4, "rad", "steepest climb or dive")                              \
+  X(max_bank, REAL, 0.3, 0.0, 1.0, "rad", "largest roll into a turn")                             \
+  X(bank_gain, REAL, 0.1, 0.0, 10.0, "s", "roll angle per unit yaw rate (rad per rad/s)")        \
+  X(turn_bend, REAL, 1.0, 0.0, 3.0, "",                                                          \
+    "body bend into a turn, 1 = the body lies along its path's curvature")                       \
+  X(max_bend, REAL, 1.2, 0.0, 3.0, "rad", "largest total bend of the body into a turn")          \
+  X(turn_smoothing, REAL, 0.15, 0.0, 5.0, "s",                                                   \
+    "time constant of the yaw rate that drives bank and bend")                                   \
+  X(wander, REAL, 0.3, 0.0, 10.0, "rad/s^0.5", "random heading drift (rotational diffusion)")     \
+  X(spawn_radius, REAL, 0.0, 0.0, 1e6, "m",                                                      \
+    "radius of the sphere the fish start in; 0 = sized for the optimal distance")                \
+  X(heading_spread, REAL, 0.5, 0.0, 3.15, "rad",                                                 \
+    "initial headings lie within this angle of +X (pi = every direction)")                       \
+  X(boundary_strength, REAL, 10.0, 0.0, 1e4, "1/s^2", "push back from the container's walls")    \
+  X(boundary_margin, REAL, 2.0, 0.0, 100.0, "L", "distance from a wall where the push starts")   \
+  X(max_substep, REAL, 0.01, 1e-4, 0.1, "s", "longest integration step; longer steps are split")
+
+struct SchoolParams {
+#define SHOAL_DECLARE_INT(name, def) int name = def;
+#define SHOAL_DECLARE_SEED(name, def) std::uint64_t name = def;
+#define SHOAL_DECLARE_REAL(name, def) double name = def;
+#define SHOAL_DECLARE(name, type, def, lo, hi, unit, doc) SHOAL_DECLARE_##type(name, def)
+  SHOAL_PARAMS(SHOAL_DECLARE)
+#undef SHOAL_DECLARE
+#undef SHOAL_DECLARE_INT
+#undef SHOAL_DECLARE_SEED
+#undef SHOAL_DECLARE_REAL
+
+  /// Container the school is kept inside; kNone = open water.
+  BoundaryShape boundary = BoundaryShape::kNone;
+  /// Container centre, m.
+  double boundary_center[3] = {0.0, 0.0, 0.0};
+  /// Box half-extents, m; for a sphere only [0] is used, as its radius.
+  double boundary_size[3] = {10.0, 10.0, 10.0};
+};
+
+/// Description of one scalar parameter, for bindings and UIs.
+struct ParamInfo {
+  const char* name;
+  const char* type;  // "int", "seed" or "real"
+  double default_value;
+  double min;
+  double max;
+  const char* unit;
+  const char* doc;
+};
+
+/// Every scalar parameter, in table order.
+const std::vector<ParamInfo>& param_table();
+
+/// Reads or writes a scalar parameter by name as a double; false if the name is unknown.
+bool get_param(const SchoolParams& p, const std::string& name, double* out_value);
+bool set_param(SchoolParams* p, const std::string& name, double value);
+
+/// Throws std::invalid_argument naming the first parameter that is out of range, NaN or
+/// infinite, or inconsistent with another (for example min_speed above max_speed).
+void validate(const SchoolParams& p);
+
+/// Checks one value against its row in the table; throws std::invalid_argument if it fails.
+void validate_param(const std::string& name, double value);
+
+}  // namespace shoal

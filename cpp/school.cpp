@@ -1,0 +1,307 @@
+#include "school.h"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "random.h"
+
+namespace shoal {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kMaxStep = 60.0;  // s, longest single call to step()
+
+// Random streams: each fish has its own, one per purpose, so that no draw depends on another.
+std::uint64_t spawn_stream(int fish) { return 8ULL * std::uint64_t(fish); }
+std::uint64_t wander_stream(int fish) { return 8ULL * std::uint64_t(fish) + 1; }
+
+// A normal sample truncated at three standard deviations, so spreads cannot give a fish a
+// negative length.
+double truncated_normal(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter) {
+  return std::clamp(random_normal(seed, stream, counter), -3.0, 3.0);
+}
+
+}  // namespace
+
+namespace {
+const SchoolParams& validated(const SchoolParams& params) {
+  validate(params);
+  return params;
+}
+}  // namespace
+
+School::School(const SchoolParams& params, int threads)
+    : params_(validated(params)),
+      c_(make_coefficients(params)),
+      wave_(make_wave_shape(params.tail_amplitude, params.wavelength)),
+      pool_(std::make_unique<ThreadPool>(threads)) {
+  spawn();
+}
+
+void School::spawn() {
+  const int n = params_.count;
+  const std::uint64_t seed = params_.seed;
+  traits_.resize(n);
+  state_.resize(n);
+  next_.resize(n);
+  double length_sum = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const std::uint64_t s = spawn_stream(i);
+    FishTraits& t = traits_[i];
+    t.length = float(params_.body_length * (1.0 + params_.body_length_spread * truncated_normal(seed, s, 0)));
+    const double sw = params_.swimming_number * (1.0 + params_.swimming_number_spread * truncated_normal(seed, s, 2));
+    t.swimming_number = float(std::max(sw, 0.1));
+    length_sum += t.length;
+    max_length_ = std::max(max_length_, t.length);
+  }
+  mean_length_ = float(length_sum / n);
+
+  // Places: the N points nearest the centre of a jittered lattice, spaced at the optimal
+  // distance across the school and at least 1.1 body lengths along it, so that fish start
+  // clear of each other's bodies. A caller's spawn_radius instead scatters them uniformly.
+  const double across = params_.optimal_distance * mean_length_;
+  const double along = std::max(params_.optimal_distance, 1.1) * mean_length_;
+  const int half = int(std::ceil(std::cbrt(3.0 * n / (4.0 * kPi)))) + 2;
+  struct Site { long long r2; int index; int i, j, k; };
+  std::vector<Site> sites;
+  sites.reserve(std::size_t(2 * half + 1) * (2 * half + 1) * (2 * half + 1));
+  int index = 0;
+  for (int i = -half; i <= half; ++i)
+    for (int j = -half; j <= half; ++j)
+      for (int k = -half; k <= half; ++k) sites.push_back({1LL * i * i + 1LL * j * j + 1LL * k * k, index++, i, j, k});
+  std::sort(sites.begin(), sites.end(), [](const Site& a, const Site& b) {
+    return a.r2 != b.r2 ? a.r2 < b.r2 : a.index < b.index;
+  });
+  glm::dvec3 centre(0.0);
+  if (params_.boundary != BoundaryShape::kNone) {
+    centre = glm::dvec3(params_.boundary_center[0], params_.boundary_center[1], params_.boundary_center[2]);
+  }
+
+  const double cos_spread = std::cos(std::min(params_.heading_spread, kPi));
+  for (int i = 0; i < n; ++i) {
+    const std::uint64_t s = spawn_stream(i);
+    glm::dvec3 p;
+    if (params_.spawn_radius > 0.0) {
+      const glm::dvec3 g(random_normal(seed, s, 10), random_normal(seed, s, 12), random_normal(seed, s, 14));
+      const double radius = params_.spawn_radius * std::cbrt(random_uniform(seed, s, 16));
+      p = glm::length(g) > 0.0 ? g * (radius / glm::length(g)) : glm::dvec3(0.0);
+    } else {
+      const double jitter = 0.2;
+      p = glm::dvec3((sites[i].i + jitter * (random_uniform(seed, s, 7) - 0.5)) * along,
+                     (sites[i].j + jitter * (random_uniform(seed, s, 8) - 0.5)) * across,
+                     (sites[i].k + jitter * (random_uniform(seed, s, 9) - 0.5)) * across);
+    }
+    // Heading uniform over the cap within heading_spread of +X (cos theta uniform).
+    const double cos_theta = 1.0 - random_uniform(seed, s, 4) * (1.0 - cos_spread);
+    const double sin_theta = std::sqrt(std::max(0.0, 1.0 - cos_theta * cos_theta));
+    const double azimuth = 2.0 * kPi * random_uniform(seed, s, 5);
+    glm::vec3 heading(float(cos_theta), float(sin_theta * std::cos(azimuth)), float(sin_theta * std::sin(azimuth)));
+    if (std::fabs(heading.z) > c_.sin_max_pitch) {
+      const float h = std::sqrt(heading.x * heading.x + heading.y * heading.y);
+      const float cos_max = std::sqrt(1.0f - c_.sin_max_pitch * c_.sin_max_pitch);
+      heading = h > 1e-6f ? glm::vec3(heading.x * cos_max / h, heading.y * cos_max / h, std::copysign(c_.sin_max_pitch, heading.z))
+                          : glm::vec3(1.0f, 0.0f, 0.0f);
+    }
+    Kinematics& k = state_[i];
+    k.position = glm::vec3(centre + p);
+    k.heading = glm::normalize(heading);
+    k.speed = float(params_.cruise_speed) * traits_[i].length;
+    k.phase = float(2.0 * kPi * random_uniform(seed, s, 6));
+    k.yaw_rate = 0.0f;
+  }
+}
+
+void School::rebuild_grid(float cell_size) const {
+  const int n = count();
+  grid_positions_.resize(3 * std::size_t(n));
+  for (int i = 0; i < n; ++i) {
+    grid_positions_[3 * i + 0] = state_[i].position.x;
+    grid_positions_[3 * i + 1] = state_[i].position.y;
+    grid_positions_[3 * i + 2] = state_[i].position.z;
+  }
+  grid_.build(grid_positions_.data(), n, cell_size);
+  snapshot_.resize(n);
+  const std::vector<int>& order = grid_.order();
+  for (int s = 0; s < n; ++s) {
+    const Kinematics& k = state_[order[s]];
+    snapshot_.x[s] = k.position.x;
+    snapshot_.y[s] = k.position.y;
+    snapshot_.z[s] = k.position.z;
+    snapshot_.hx[s] = k.heading.x;
+    snapshot_.hy[s] = k.heading.y;
+    snapshot_.hz[s] = k.heading.z;
+  }
+}
+
+SchoolExtent School::extent() const {
+  // Summed in double, in index order: the same centre whatever the thread count.
+  glm::dvec3 sum(0.0);
+  for (const Kinematics& k : state_) sum += glm::dvec3(k.position);
+  SchoolExtent e;
+  e.centre = glm::vec3(sum / double(count()));
+  // The radius of a ball holding N fish, each in a cube of side the optimal distance.
+  e.radius = float(params_.optimal_distance * mean_length_ * std::cbrt(3.0 * count() / (4.0 * kPi)));
+  return e;
+}
+
+void School::substep(float dt) {
+  rebuild_grid(c_.perception_radius * max_length_);
+  const SchoolExtent school = extent();
+  const float smoothing = c_.turn_smoothing > 0.0f ? 1.0f - std::exp(-dt / c_.turn_smoothing) : 1.0f;
+  const std::uint64_t seed = params_.seed;
+  const std::uint64_t counter = 4 * substep_;
+  const bool wander = c_.wander > 0.0f;
+  const std::vector<int>& order = grid_.order();
+  pool_->parallel_for(count(), [&](int begin, int end) {
+    for (int s = begin; s < end; ++s) {
+      const int i = order[s];
+      const Kinematics& now = state_[i];
+      const FishTraits& fish = traits_[i];
+      const SelfView self{s, now.position, now.heading, fish.length, c_.cruise_speed * fish.length};
+      const SteeringRequests requests = steer(self, snapshot_, grid_, school, c_);
+      const glm::vec3 steering = allocate(requests, c_.max_acceleration * fish.length);
+      const float noise_left = wander ? float(random_normal(seed, wander_stream(i), counter)) : 0.0f;
+      const float noise_up = wander ? float(random_normal(seed, wander_stream(i), counter + 2)) : 0.0f;
+      next_[i] = integrate(now, fish, steering, noise_left, noise_up, dt, smoothing, c_);
+    }
+  });
+  std::swap(state_, next_);
+  ++substep_;
+}
+
+void School::step(double dt_s) {
+  if (!(dt_s > 0.0 && dt_s <= kMaxStep)) {
+    throw std::invalid_argument("dt must be in (0, " + std::to_string(int(kMaxStep)) + "] s, got " + std::to_string(dt_s));
+  }
+  const int pieces = int(std::ceil(dt_s / params_.max_substep - 1e-9));
+  const float dt = float(dt_s / pieces);
+  for (int p = 0; p < pieces; ++p) substep(dt);
+  time_s_ += dt_s;
+}
+
+void School::advance(int frames, double fps) {
+  if (frames < 0) throw std::invalid_argument("frames must be at least 0, got " + std::to_string(frames));
+  if (!(fps > 0.0 && fps <= 1000.0)) throw std::invalid_argument("fps must be in (0, 1000], got " + std::to_string(fps));
+  for (int f = 0; f < frames; ++f) step(1.0 / fps);
+}
+
+void School::write_positions(float* out) const {
+  for (int i = 0; i < count(); ++i) {
+    for (int a = 0; a < 3; ++a) out[3 * i + a] = state_[i].position[a];
+  }
+}
+
+void School::write_velocities(float* out) const {
+  for (int i = 0; i < count(); ++i) {
+    for (int a = 0; a < 3; ++a) out[3 * i + a] = state_[i].speed * state_[i].heading[a];
+  }
+}
+
+void School::write_orientations(float* out) const {
+  for (int i = 0; i < count(); ++i) {
+    const glm::quat q = body_orientation(state_[i].heading, state_[i].yaw_rate, c_);
+    out[4 * i + 0] = q.w;
+    out[4 * i + 1] = q.x;
+    out[4 * i + 2] = q.y;
+    out[4 * i + 3] = q.z;
+  }
+}
+
+void School::write_bone_angles(float* out) const {
+  pool_->parallel_for(count(), [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) bone_angles(state_[i], traits_[i], wave_, c_, out + kBoneCount * std::size_t(i));
+  });
+}
+
+void School::write_bone_lengths(float* out) const {
+  const auto fractions = bone_length_fractions();
+  for (int i = 0; i < count(); ++i) {
+    for (int k = 0; k < kBoneCount; ++k) out[kBoneCount * i + k] = float(fractions[k] * traits_[i].length);
+  }
+}
+
+void School::write_tail_beat_frequency(float* out) const {
+  for (int i = 0; i < count(); ++i) out[i] = tail_beat_frequency(state_[i].speed, traits_[i], c_);
+}
+
+void School::write_body_lengths(float* out) const {
+  for (int i = 0; i < count(); ++i) out[i] = traits_[i].length;
+}
+
+void School::write_phases(float* out) const {
+  for (int i = 0; i < count(); ++i) out[i] = state_[i].phase;
+}
+
+void School::write_swimming_numbers(float* out) const {
+  for (int i = 0; i < count(); ++i) out[i] = traits_[i].swimming_number;
+}
+
+void School::set_state(const float* positions, const float* velocities) {
+  const int n = count();
+  for (int i = 0; i < 3 * n; ++i) {
+    if (!std::isfinite(positions[i])) throw std::invalid_argument("positions must be finite");
+    if (!std::isfinite(velocities[i])) throw std::invalid_argument("velocities must be finite");
+  }
+  for (int i = 0; i < n; ++i) {
+    const glm::vec3 v(velocities[3 * i], velocities[3 * i + 1], velocities[3 * i + 2]);
+    const float speed = glm::length(v);
+    if (!(speed > 0.0f)) throw std::invalid_argument("velocities must be non-zero (fish " + std::to_string(i) + ")");
+  }
+  for (int i = 0; i < n; ++i) {
+    const glm::vec3 v(velocities[3 * i], velocities[3 * i + 1], velocities[3 * i + 2]);
+    state_[i].position = glm::vec3(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]);
+    state_[i].speed = glm::length(v);
+    state_[i].heading = v / state_[i].speed;
+  }
+}
+
+void School::set_phases(const float* phases) {
+  const int n = count();
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(phases[i])) throw std::invalid_argument("phases must be finite");
+  }
+  constexpr float kTwoPi = 6.283185307179586f;
+  for (int i = 0; i < n; ++i) state_[i].phase = phases[i] - kTwoPi * std::floor(phases[i] / kTwoPi);
+}
+
+SteeringBreakdown School::steering() const {
+  rebuild_grid(c_.perception_radius * max_length_);
+  const SchoolExtent school = extent();
+  SteeringBreakdown out;
+  out.requests.resize(count());
+  out.allocated.resize(count());
+  const std::vector<int>& order = grid_.order();
+  for (int s = 0; s < count(); ++s) {
+    const int i = order[s];
+    const SelfView self{s, state_[i].position, state_[i].heading, traits_[i].length, c_.cruise_speed * traits_[i].length};
+    out.requests[i] = steer(self, snapshot_, grid_, school, c_);
+    out.allocated[i] = allocate(out.requests[i], c_.max_acceleration * traits_[i].length);
+  }
+  return out;
+}
+
+std::vector<int> School::neighbours(int i, double radius_m) const {
+  if (i < 0 || i >= count()) throw std::invalid_argument("fish index " + std::to_string(i) + " out of range [0, " + std::to_string(count()) + ")");
+  if (!(radius_m > 0.0 && std::isfinite(radius_m))) throw std::invalid_argument("radius must be positive and finite");
+  rebuild_grid(float(radius_m));
+  const float r2 = float(radius_m * radius_m);
+  const glm::vec3 p = state_[i].position;
+  const float xyz[3] = {p.x, p.y, p.z};
+  std::vector<int> found;
+  const std::vector<int>& order = grid_.order();
+  grid_.for_each_nearby_range(xyz, [&](int begin, int end) {
+    for (int s = begin; s < end; ++s) {
+      const glm::vec3 r(snapshot_.x[s] - p.x, snapshot_.y[s] - p.y, snapshot_.z[s] - p.z);
+      if (order[s] != i && glm::dot(r, r) <= r2) found.push_back(order[s]);
+    }
+  });
+  std::sort(found.begin(), found.end());
+  return found;
+}
+
+}  // namespace shoal

@@ -1,0 +1,91 @@
+// A school of fish: its state, how it is spawned, and the step that advances it.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "coefficients.h"
+#include "motion.h"
+#include "params.h"
+#include "spatial_hash.h"
+#include "steering.h"
+#include "swim_wave.h"
+#include "thread_pool.h"
+
+namespace shoal {
+
+/// Per-fish steering requests, for inspection and for testing against a reference.
+struct SteeringBreakdown {
+  std::vector<SteeringRequests> requests;
+  std::vector<glm::vec3> allocated;  // m/s^2
+};
+
+class School {
+ public:
+  /// Validates `params` (std::invalid_argument naming the parameter) and spawns the school.
+  /// threads <= 0: one per hardware thread. The trajectory does not depend on it.
+  explicit School(const SchoolParams& params, int threads = 0);
+
+  /// Advances by dt seconds (finite, > 0, at most 60), split into substeps of at most
+  /// max_substep.
+  void step(double dt_s);
+  /// Advances by `frames` frames at `fps` frames a second.
+  void advance(int frames, double fps);
+
+  int count() const { return static_cast<int>(state_.size()); }
+  double time() const { return time_s_; }
+  std::uint64_t substeps_taken() const { return substep_; }
+  const SchoolParams& params() const { return params_; }
+
+  // Bulk outputs into caller-owned float32 buffers, fish in index order.
+  void write_positions(float* out_xyz) const;         // N x 3, m
+  void write_velocities(float* out_xyz) const;        // N x 3, m/s
+  void write_orientations(float* out_wxyz) const;     // N x 4, unit quaternions w, x, y, z
+  void write_bone_angles(float* out_angles) const;    // N x 10, rad
+  void write_bone_lengths(float* out_lengths) const;  // N x 10, m
+  void write_tail_beat_frequency(float* out_hz) const;  // N
+  void write_body_lengths(float* out_m) const;          // N
+  void write_phases(float* out_rad) const;              // N
+  void write_swimming_numbers(float* out) const;        // N
+
+  /// Replaces positions (m) and velocities (m/s; speed along the direction, which becomes the
+  /// heading, clamped to the pitch limit). Throws std::invalid_argument on non-finite values or
+  /// a zero velocity.
+  void set_state(const float* positions_xyz, const float* velocities_xyz);
+  /// Replaces the tail-beat phases (rad, any finite value; wrapped to [0, 2 pi)).
+  void set_phases(const float* phases_rad);
+
+  /// The steering each fish would ask for and get in the current state.
+  SteeringBreakdown steering() const;
+
+  /// Indices of the fish within `radius` (m) of fish i, found through the spatial hash of the
+  /// current positions, sorted ascending.
+  std::vector<int> neighbours(int i, double radius_m) const;
+
+  /// The per-bone amplitude (rad) and delay (rad) of the wave at full amplitude.
+  const WaveShape& wave_shape() const { return wave_; }
+
+ private:
+  void spawn();
+  void substep(float dt);
+  void rebuild_grid(float cell_size) const;
+  SchoolExtent extent() const;
+
+  SchoolParams params_;
+  Coefficients c_;
+  WaveShape wave_;
+  std::vector<FishTraits> traits_;
+  std::vector<Kinematics> state_;
+  std::vector<Kinematics> next_;
+  float max_length_ = 0.0f;
+  float mean_length_ = 0.0f;
+  double time_s_ = 0.0;
+  std::uint64_t substep_ = 0;
+  mutable SpatialHash grid_;
+  mutable Snapshot snapshot_;
+  mutable std::vector<float> grid_positions_;
+  std::unique_ptr<ThreadPool> pool_;
+};
+
+}  // namespace shoal

@@ -1,0 +1,74 @@
+// What a fish senses of its neighbours and the steering it asks for.
+//
+// The seed's equation of motion, per unit mass,
+//   x'' = -gamma x' + alpha n + beta d + a1 f(r_nearest) + sum_j a2 f(r_j) + g,
+// is split in two. Drag (-gamma x') and propulsion (alpha n, along the body axis) are
+// locomotion: they set the speed and are always applied (motion.h). The other terms steer, and
+// they are grouped into Reynolds' three rules, each an acceleration request, plus the walls:
+//   1. collision avoidance: push out of personal space, and the nearest-neighbour spring
+//      a1 f(r_nearest) while it repels (closer than the optimal distance);
+//   2. the container's walls;
+//   3. velocity matching: the head-axis term beta d, turning toward the best heading;
+//   4. flock centring: the nearest-neighbour spring while it attracts, the schooling term
+//      a2 f averaged over the visible neighbours (an average, not the seed's plain sum, so that
+//      the school's stiffness does not grow with its density), and the centring force g.
+// Reynolds' prioritised allocation then takes the requests in that order, each whole while the
+// acceleration budget lasts, the first that does not fit scaled to what is left, the rest
+// dropped: when a collision threatens, schooling waits.
+//
+// f(r) = (|r| - D) r / |r| is the pair force of the seed's terms four and five: repulsive
+// inside the optimal distance D, attractive outside it, zero at D.
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include <vector>
+
+#include "coefficients.h"
+#include "spatial_hash.h"
+
+namespace shoal {
+
+/// Fish positions and headings gathered in the spatial hash's sorted order (struct of arrays,
+/// 24 bytes a fish), read by every fish's neighbour loop during a step.
+struct Snapshot {
+  std::vector<float> x, y, z;     // m
+  std::vector<float> hx, hy, hz;  // unit heading
+  void resize(int n);
+};
+
+/// The steering requests of one fish (m/s^2), in priority order.
+struct SteeringRequests {
+  glm::vec3 collision{0.0f};
+  glm::vec3 boundary{0.0f};
+  glm::vec3 alignment{0.0f};
+  glm::vec3 schooling{0.0f};
+  int neighbours = 0;  // fish within perception range, all directions
+};
+
+/// The fish being steered.
+struct SelfView {
+  int sorted_index;   // its own slot in the snapshot, skipped in the neighbour loop
+  glm::vec3 position;  // m
+  glm::vec3 heading;   // unit
+  float length;        // m
+  float cruise_speed;  // m/s
+};
+
+/// Where the school is: its centroid and the radius it would fill at its optimal spacing (m).
+struct SchoolExtent {
+  glm::vec3 centre{0.0f};
+  float radius = 0.0f;
+};
+
+/// Senses the neighbours of `self` and returns what it asks for.
+SteeringRequests steer(const SelfView& self, const Snapshot& snapshot, const SpatialHash& grid,
+                       const SchoolExtent& school, const Coefficients& c);
+
+/// Reynolds' prioritised allocation of the requests within `budget` (m/s^2).
+glm::vec3 allocate(const SteeringRequests& requests, float budget);
+
+/// Push back from the container's walls (m/s^2) for a fish of the given length (m).
+glm::vec3 boundary_push(const glm::vec3& position, float length, const Coefficients& c);
+
+}  // namespace shoal

@@ -1,0 +1,36 @@
+"""shoal: realistic fish schools.
+
+A Boids school driven by an equation of motion (Oue & Cai), each fish's tail-beat frequency from
+Nagai's swimming number Sw = U / (f l), and a ten-bone travelling wave over its body. The maths
+is in the C++ core (``shoal._core``); this package adds the trajectory recorder and the school
+metrics, and needs nothing but numpy. Conventions (axes, bones, units): docs/conventions.md.
+"""
+
+from ._core import (
+    BONE_COUNT,
+    MAX_COUNT,
+    SNOUT_OFFSET,
+    School,
+    SchoolParams,
+    bone_length_fractions,
+)
+from . import metrics
+from .trajectory import Trajectory, simulate
+
+#: The dtype of every array shoal reads or writes (Blender's own float).
+DTYPE = "float32"
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "BONE_COUNT",
+    "DTYPE",
+    "MAX_COUNT",
+    "SNOUT_OFFSET",
+    "School",
+    "SchoolParams",
+    "Trajectory",
+    "bone_length_fractions",
+    "metrics",
+    "simulate",
+]

@@ -1,0 +1,64 @@
+"""Order parameters of a school, as defined by Couzin et al. (2002) and Tunstrom et al. (2013).
+
+Every function takes one frame, (N, 3) arrays, or many frames, (F, N, 3), and returns a value
+per frame.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _frames(name: str, array: np.ndarray) -> np.ndarray:
+    a = np.asarray(array, dtype=np.float64)
+    if a.ndim not in (2, 3) or a.shape[-1] != 3:
+        raise ValueError(f"{name} must have shape (N, 3) or (F, N, 3), got {np.shape(array)}")
+    if a.shape[-2] < 1:
+        raise ValueError(f"{name} must hold at least one fish, got shape {np.shape(array)}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite")
+    return a
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+
+
+def polarization(velocities: np.ndarray) -> np.ndarray | float:
+    """P = |sum of unit velocities| / N: 1 when all swim one way, near 0 when disordered."""
+    v = _frames("velocities", velocities)
+    p = np.linalg.norm(_unit(v).sum(axis=-2), axis=-1) / v.shape[-2]
+    return float(p) if p.ndim == 0 else p
+
+
+def milling(positions: np.ndarray, velocities: np.ndarray) -> np.ndarray | float:
+    """M = |sum of r_ic x v_i| / N with unit vectors, r_ic from the centroid: 1 for a torus."""
+    x = _frames("positions", positions)
+    v = _frames("velocities", velocities)
+    if x.shape != v.shape:
+        raise ValueError(f"positions and velocities must have the same shape, got {x.shape} and {v.shape}")
+    r = _unit(x - x.mean(axis=-2, keepdims=True))
+    m = np.linalg.norm(np.cross(r, _unit(v)).sum(axis=-2), axis=-1) / x.shape[-2]
+    return float(m) if m.ndim == 0 else m
+
+
+def nearest_neighbour_distance(positions: np.ndarray) -> np.ndarray:
+    """Each fish's distance to its nearest neighbour, m: shape (N,) or (F, N).
+
+    Exact, by brute force in blocks (O(N^2) time, O(N) memory per block): meant for analysis.
+    """
+    x = _frames("positions", positions)
+    if x.shape[-2] < 2:
+        raise ValueError("nearest_neighbour_distance needs at least two fish")
+    if x.ndim == 3:
+        return np.stack([nearest_neighbour_distance(frame) for frame in x])
+    n = x.shape[0]
+    out = np.empty(n)
+    block = max(1, 4_000_000 // n)
+    for start in range(0, n, block):
+        d2 = ((x[start:start + block, None, :] - x[None, :, :]) ** 2).sum(axis=-1)
+        rows = np.arange(start, min(start + block, n))
+        d2[rows - start, rows] = np.inf
+        out[start:start + block] = np.sqrt(d2.min(axis=1))
+    return out

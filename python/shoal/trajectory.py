@@ -1,0 +1,69 @@
+"""A recorded run of a school: every frame's state, with a leading frame axis."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _core
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Frames 0 .. F-1 of a school at ``fps`` frames a second; all arrays float32.
+
+    positions (F, N, 3) m; velocities (F, N, 3) m/s; orientations (F, N, 4) unit quaternions
+    w, x, y, z (fish frame to world); bone_angles (F, N, 10) rad; tail_beat_frequency (F, N) Hz;
+    phases (F, N) rad; bone_lengths (N, 10) m and body_lengths (N,) m, which do not change.
+    """
+
+    params: _core.SchoolParams
+    fps: float
+    positions: np.ndarray
+    velocities: np.ndarray
+    orientations: np.ndarray
+    bone_angles: np.ndarray
+    tail_beat_frequency: np.ndarray
+    phases: np.ndarray
+    bone_lengths: np.ndarray
+    body_lengths: np.ndarray
+
+    @property
+    def frames(self) -> int:
+        return self.positions.shape[0]
+
+    @property
+    def count(self) -> int:
+        return self.positions.shape[1]
+
+    @property
+    def times(self) -> np.ndarray:
+        """Time of each frame after the warm-up, s."""
+        return np.arange(self.frames, dtype=np.float64) / self.fps
+
+    @property
+    def speeds(self) -> np.ndarray:
+        """(F, N) speed, m/s."""
+        return np.linalg.norm(self.velocities, axis=-1)
+
+
+def simulate(
+    params: _core.SchoolParams,
+    frames: int,
+    fps: float = 24.0,
+    *,
+    warmup: float = 0.0,
+    threads: int = 0,
+) -> Trajectory:
+    """Spawns a school, lets it settle for ``warmup`` seconds, and records ``frames`` frames.
+
+    Frame 0 is the state after the warm-up; each later frame is 1 / fps seconds on. The same
+    params (seed included) give the same trajectory bit for bit, whatever ``threads`` is.
+    """
+    if not isinstance(params, _core.SchoolParams):
+        raise TypeError(f"params must be a shoal.SchoolParams, got {type(params).__name__}")
+    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)):
+        raise ValueError(f"frames must be a whole number, got {frames!r}")
+    arrays = _core.simulate(params, int(frames), float(fps), float(warmup), int(threads))
+    return Trajectory(params=params, fps=float(fps), **arrays)
