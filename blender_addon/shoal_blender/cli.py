@@ -1,0 +1,224 @@
+"""Bake a fish school from the command line, in background mode.
+
+    blender -b [scene.blend] -P <path>/cli.py -- --fish N --frames START-END --fps FPS \\
+        --seed S --length METRES --swimming-number SW [--body mesh|cone|none] \\
+        [--output out.blend] [--render still.png]
+
+<path> is the add-on's folder: where it is installed (the add-on is then enabled for this run),
+or an unzipped copy. Every option may be left out: the scene's saved school settings, its frame
+range and frame rate are used instead (in a new scene: the core's defaults, frames 1 - 250 at
+24 fps). ``--frames`` and ``--fps`` also set the scene's own range and rate, so the saved file
+plays what was baked. ``--param NAME=VALUE`` sets any other parameter of shoal.SchoolParams.
+
+Exit status: 0 done; 1 the bake, save or render failed (bad settings included); 2 bad
+command line; 3 the add-on or its compiled core is not usable in this Blender. Every failure
+prints one line, ``shoal: error: <reason>``, on stderr.
+"""
+
+import argparse
+import importlib
+import os
+import sys
+
+import bpy
+
+EXIT_FAILED, EXIT_USAGE, EXIT_UNAVAILABLE = 1, 2, 3
+
+
+class CliError(Exception):
+    def __init__(self, status, message):
+        super().__init__(message)
+        self.status = status
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise CliError(EXIT_USAGE, message)
+
+
+def _frames(text):
+    try:
+        start, end = (int(v) for v in text.split("-", 1))
+    except ValueError:
+        raise argparse.ArgumentTypeError("--frames wants START-END, like 1-240, got %r" % text)
+    if end < start:
+        raise argparse.ArgumentTypeError("--frames %s ends before it starts" % text)
+    return start, end
+
+
+def _resolution(text):
+    try:
+        w, h = (int(v) for v in text.lower().split("x", 1))
+    except ValueError:
+        raise argparse.ArgumentTypeError("--resolution wants WIDTHxHEIGHT, got %r" % text)
+    if w < 4 or h < 4:
+        raise argparse.ArgumentTypeError("--resolution %s is too small" % text)
+    return w, h
+
+
+def _param(text):
+    name, sep, value = text.partition("=")
+    if not sep or not name:
+        raise argparse.ArgumentTypeError("--param wants NAME=VALUE, got %r" % text)
+    try:
+        number = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError("--param %s: %r is not a number" % (name, value))
+    return name, int(number) if number.is_integer() and "." not in value else number
+
+
+def build_parser():
+    p = _Parser(prog="cli.py", add_help=True,
+                description="Bake a fish school into armatures (blender -b -P cli.py -- ...)")
+    p.add_argument("--fish", type=int, help="number of fish")
+    p.add_argument("--frames", type=_frames, metavar="START-END", help="frame range, e.g. 1-240")
+    p.add_argument("--fps", type=float, help="frames per second")
+    p.add_argument("--seed", type=int, help="random seed")
+    p.add_argument("--length", type=float, metavar="METRES", help="mean body length (m)")
+    p.add_argument("--swimming-number", type=float, metavar="SW",
+                   help="Nagai's swimming number U / (f l)")
+    p.add_argument("--body", choices=("mesh", "cone", "none"), help="body of each fish")
+    p.add_argument("--school", metavar="NAME", help="school (collection) name")
+    p.add_argument("--param", type=_param, action="append", default=[], metavar="NAME=VALUE",
+                   help="any other shoal.SchoolParams parameter (repeatable)")
+    p.add_argument("--output", metavar="OUT.blend", help="save the baked scene here")
+    p.add_argument("--render", metavar="STILL.png", help="render a still (Cycles, CPU) here")
+    p.add_argument("--render-frame", type=int, metavar="FRAME",
+                   help="frame to render (default: the last baked frame)")
+    p.add_argument("--samples", type=int, default=16, help="Cycles samples (default 16)")
+    p.add_argument("--resolution", type=_resolution, default=(960, 540), metavar="WxH",
+                   help="render size (default 960x540)")
+    return p
+
+
+def script_args(argv):
+    return argv[argv.index("--") + 1:] if "--" in argv else []
+
+
+# ---------------------------------------------------------------------------------------------
+
+def _package_of_operator():
+    module = bpy.types.SHOAL_OT_bake_school.__module__  # ...shoal_blender.operators
+    return importlib.import_module(module.rpartition(".")[0])
+
+
+def ensure_addon():
+    """The add-on's package, enabled: already enabled, else installed (classic or extension),
+    else the package this script sits in. CliError(3) if the core does not load."""
+    import addon_utils
+
+    if not hasattr(bpy.types, "SHOAL_OT_bake_school"):
+        names = [m.__name__ for m in addon_utils.modules()
+                 if m.__name__ == "shoal_blender" or m.__name__.endswith(".shoal_blender")]
+        for name in names:
+            addon_utils.enable(name, default_set=False)
+            if name in sys.modules:
+                break
+        else:
+            here = os.path.dirname(os.path.abspath(__file__))
+            if os.path.isfile(os.path.join(here, "__init__.py")):
+                sys.path.insert(0, os.path.dirname(here))
+                package = importlib.import_module(os.path.basename(here))
+                package.register()
+    if not hasattr(bpy.types, "SHOAL_OT_bake_school"):
+        reason = "the shoal_blender add-on is not installed in this Blender"
+        for name, module in list(sys.modules.items()):
+            if name.endswith("shoal_blender.compat") and module.core_error():
+                reason = module.core_error()
+        raise CliError(EXIT_UNAVAILABLE, reason)
+    return _package_of_operator()
+
+
+def _set_scene_fps(scene, fps):
+    whole = max(1, int(round(fps)))
+    scene.render.fps = whole
+    scene.render.fps_base = whole / fps
+
+
+def _remove_factory_cube(scene):
+    """A new scene's default cube would sit in the middle of the school: drop it."""
+    cube = scene.objects.get("Cube")
+    if (not bpy.data.filepath and cube is not None and cube.type == 'MESH'
+            and len(cube.data.vertices) == 8 and cube.location.length < 1e-6):
+        mesh = cube.data
+        bpy.data.objects.remove(cube)
+        if mesh.users == 0:
+            bpy.data.meshes.remove(mesh)
+
+
+def _operator_message(exc):
+    text = " ".join(str(exc).split())
+    for prefix in ("Error:", "Shoal:"):
+        text = text[len(prefix):].strip() if text.startswith(prefix) else text
+    return text
+
+
+def run(args):
+    package = ensure_addon()
+    scene = bpy.context.scene
+    if args.fps is not None:
+        if not args.fps > 0.0:
+            raise CliError(EXIT_USAGE, "--fps must be positive, got %g" % args.fps)
+        _set_scene_fps(scene, args.fps)
+    if args.frames is not None:
+        scene.frame_start, scene.frame_end = args.frames
+    if args.frames is not None or args.fps is not None:
+        scene.shoal.use_scene_frames = True
+        scene.shoal.use_scene_fps = True
+    kw = {}
+    for option, prop in (("fish", "count"), ("seed", "seed"), ("length", "body_length"),
+                         ("swimming_number", "swimming_number"), ("school", "school_name")):
+        if getattr(args, option) is not None:
+            kw[prop] = getattr(args, option)
+    if args.body is not None:
+        kw["body"] = args.body.upper()
+    for name, value in args.param:
+        kw[name] = value
+    _remove_factory_cube(scene)
+    try:
+        bpy.ops.shoal.bake_school(**kw)
+    except TypeError as exc:  # an unknown --param name
+        raise CliError(EXIT_USAGE, _operator_message(exc))
+    except RuntimeError as exc:
+        raise CliError(EXIT_FAILED, _operator_message(exc))
+    school = scene.shoal.school_name
+    coll = next(c for c in bpy.data.collections if c.get("shoal_school") == school)
+    first, last = coll["shoal_frame_start"], coll["shoal_frame_end"]
+    print("shoal: baked school '%s': %d fish, frames %d-%d at %.6g fps" % (
+        school, coll["shoal_count"], first, last, coll["shoal_fps"]), flush=True)
+    if args.render:
+        render = importlib.import_module(package.__name__ + ".render")
+        frame = args.render_frame if args.render_frame is not None else last
+        try:
+            render.stage(scene, school, frame, samples=max(1, args.samples),
+                         resolution=args.resolution)
+        except ValueError as exc:
+            raise CliError(EXIT_FAILED, str(exc))
+    if args.output:
+        path = os.path.abspath(args.output)
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        result = bpy.ops.wm.save_as_mainfile(filepath=path)
+        if 'FINISHED' not in result or not os.path.isfile(path):
+            raise CliError(EXIT_FAILED, "could not save %s" % path)
+        print("shoal: saved %s" % path, flush=True)
+    if args.render:
+        path = os.path.abspath(args.render)
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        render.render_still(scene, path)
+        if not os.path.isfile(path):
+            raise CliError(EXIT_FAILED, "the render did not write %s" % path)
+        print("shoal: rendered %s (frame %d)" % (path, scene.frame_current), flush=True)
+    return 0
+
+
+def main(argv=None):
+    try:
+        args = build_parser().parse_args(script_args(sys.argv if argv is None else argv))
+        return run(args)
+    except CliError as exc:
+        print("shoal: error: %s" % exc, file=sys.stderr, flush=True)
+        return exc.status
+
+
+if __name__ == "__main__":
+    sys.exit(main())
