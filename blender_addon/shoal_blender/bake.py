@@ -31,8 +31,9 @@ class BakeRequest:
     dict, an inclusive frame range, frames per second, the school's name and its bodies."""
 
     def __init__(self, params, frame_start, frame_end, fps, school_name="Shoal", body='MESH',
-                 body_object=""):
+                 body_object="", warmup=0.0):
         self.params = dict(params)
+        self.warmup = warmup
         self.frame_start = frame_start
         self.frame_end = frame_end
         self.fps = fps
@@ -69,6 +70,8 @@ def validate(request):
                          % (request.frame_end, request.frame_start))
     if not (request.fps > 0.0 and np.isfinite(request.fps)):
         raise ValueError("fps must be a positive number, got %r" % (request.fps,))
+    if not (request.warmup >= 0.0 and np.isfinite(request.warmup)):
+        raise ValueError("warmup must be zero or more seconds, got %r" % (request.warmup,))
     if request.body not in BODY_KINDS:
         raise ValueError("body must be one of %s, got %r" % (", ".join(BODY_KINDS), request.body))
     if request.body == 'OBJECT':
@@ -87,7 +90,8 @@ def simulate(request):
     """Run the core; ValueError (from the core, naming the parameter) on bad parameters."""
     shoal = compat.core()
     params = shoal.SchoolParams(**request.params)
-    traj = shoal.simulate(params, request.frame_count, fps=float(request.fps))
+    kw = {"warmup": float(request.warmup)} if request.warmup else {}
+    traj = shoal.simulate(params, request.frame_count, fps=float(request.fps), **kw)
     return _checked_arrays(traj, request.frame_count, shoal.BONE_COUNT)
 
 
@@ -220,6 +224,7 @@ def _build(context, request, arrays, made, prog):
     collection["shoal_frame_start"] = int(request.frame_start)
     collection["shoal_frame_end"] = int(request.frame_end)
     collection["shoal_fps"] = float(request.fps)
+    collection["shoal_warmup"] = float(request.warmup)
     collection["shoal_count"] = int(count)
 
     reps, group_of = _proportion_groups(arrays["bone_lengths"], body_lengths)

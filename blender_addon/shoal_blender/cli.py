@@ -79,6 +79,8 @@ def build_parser():
                    help="Nagai's swimming number U / (f l)")
     p.add_argument("--body", choices=("mesh", "cone", "none"), help="body of each fish")
     p.add_argument("--school", metavar="NAME", help="school (collection) name")
+    p.add_argument("--warmup", type=float, metavar="SECONDS",
+                   help="seconds simulated before the first frame")
     p.add_argument("--param", type=_param, action="append", default=[], metavar="NAME=VALUE",
                    help="any other shoal.SchoolParams parameter (repeatable)")
     p.add_argument("--output", metavar="OUT.blend", help="save the baked scene here")
@@ -167,12 +169,17 @@ def run(args):
         scene.shoal.use_scene_fps = True
     kw = {}
     for option, prop in (("fish", "count"), ("seed", "seed"), ("length", "body_length"),
-                         ("swimming_number", "swimming_number"), ("school", "school_name")):
+                         ("swimming_number", "swimming_number"), ("school", "school_name"),
+                         ("warmup", "warmup")):
         if getattr(args, option) is not None:
             kw[prop] = getattr(args, option)
     if args.body is not None:
         kw["body"] = args.body.upper()
+    known = importlib.import_module(package.__name__ + ".properties").PARAM_NAMES
     for name, value in args.param:
+        if name not in known or name in ("boundary", "boundary_center", "boundary_size"):
+            raise CliError(EXIT_USAGE, "--param %s: not a numeric parameter of shoal.SchoolParams"
+                           % name)
         kw[name] = value
     _remove_factory_cube(scene)
     try:

@@ -26,6 +26,7 @@ _BAKE_OPTIONS = {
                              description="Last frame (default: the scene's range)"),
     "fps": FloatProperty(name="FPS", options=_SKIP, soft_min=1.0, soft_max=240.0,
                          description="Frames per second (default: the scene's frame rate)"),
+    "warmup": properties.warmup_property(hard_limits=False),
 }
 
 
@@ -34,10 +35,12 @@ def resolve(op, scene):
     Returns (BakeRequest, dict of scene-setting updates to apply after success)."""
     settings = scene.shoal
     given = op.properties.is_property_set
-    params = {}
-    for name in properties.PARAM_NAMES:
-        params[name] = getattr(op if given(name) else settings, name)
-    updates = dict(params)
+    values = {}
+    for name in properties.PARAM_NAMES + ("warmup",):
+        value = getattr(op if given(name) else settings, name)
+        values[name] = tuple(value) if name in ("boundary_center", "boundary_size") else value
+    params = {n: properties.core_value(n, values[n]) for n in properties.PARAM_NAMES}
+    updates = dict(values)
     school = op.school_name if given("school_name") else settings.school_name
     body = op.body if given("body") else settings.body
     if given("body_object"):
@@ -58,7 +61,7 @@ def resolve(op, scene):
     else:
         fps = properties.scene_fps(scene, settings)
     request = bake.BakeRequest(params, start, end, fps, school_name=school, body=body,
-                               body_object=body_object)
+                               body_object=body_object, warmup=values["warmup"])
     return request, updates
 
 

@@ -61,6 +61,7 @@ class SHOAL_PT_frames(bpy.types.Panel):
         row = layout.row()
         row.enabled = not settings.use_scene_fps
         row.prop(settings, "fps")
+        layout.prop(settings, "warmup")
 
 
 class SHOAL_PT_behaviour(bpy.types.Panel):
@@ -79,11 +80,36 @@ class SHOAL_PT_behaviour(bpy.types.Panel):
         settings = context.scene.shoal
         col = layout.column(align=True)
         for name in properties.PARAM_NAMES:
-            if name not in MAIN_PARAMS:
+            if name not in MAIN_PARAMS and name not in properties.CONTAINER_NAMES:
                 col.prop(settings, name)
 
 
-CLASSES = (SHOAL_PT_school, SHOAL_PT_frames, SHOAL_PT_behaviour)
+class SHOAL_PT_container(bpy.types.Panel):
+    bl_label = "Container"
+    bl_idname = "SHOAL_PT_container"
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Shoal"
+    bl_parent_id = "SHOAL_PT_school"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    @classmethod
+    def poll(cls, _context):
+        return bool(properties.CONTAINER_NAMES)
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        settings = context.scene.shoal
+        layout.prop(settings, "boundary")
+        col = layout.column()
+        col.enabled = settings.boundary != 'NONE'
+        col.prop(settings, "boundary_center")
+        col.prop(settings, "boundary_size")
+
+
+CLASSES = (SHOAL_PT_school, SHOAL_PT_frames, SHOAL_PT_behaviour, SHOAL_PT_container)
 
 
 def register():

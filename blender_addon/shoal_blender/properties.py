@@ -11,8 +11,8 @@ step with the core. Two flavours:
 """
 
 import bpy
-from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
-                       StringProperty)
+from bpy.props import (BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty,
+                       IntProperty, PointerProperty, StringProperty)
 
 from . import compat
 
@@ -125,11 +125,62 @@ def make_property(field, hard_limits):
 
 
 FIELDS = core_fields()
-PARAM_NAMES = tuple(f.name for f in FIELDS)
+_CORE_DEFAULTS = compat.core().SchoolParams().to_dict()
+
+BOUNDARY_ITEMS = (
+    ('NONE', "Open Water", "No container"),
+    ('BOX', "Box", "Keep the school inside a box (half-extents: Size)"),
+    ('SPHERE', "Sphere", "Keep the school inside a sphere (radius: the first Size)"),
+)
+#: The container parameters of SchoolParams, which are not scalars and so not in fields().
+CONTAINER_NAMES = tuple(n for n in ("boundary", "boundary_center", "boundary_size")
+                        if n in _CORE_DEFAULTS)
+PARAM_NAMES = tuple(f.name for f in FIELDS) + CONTAINER_NAMES
+
+
+def _container_annotations(hard_limits):
+    if not CONTAINER_NAMES:
+        return {}
+    opts = {} if hard_limits else {"options": {'SKIP_SAVE'}}
+    size_limits = dict(min=1e-3, soft_min=0.01) if hard_limits else dict(soft_min=0.01)
+    return {
+        "boundary": EnumProperty(
+            name="Container", items=BOUNDARY_ITEMS,
+            default=str(_CORE_DEFAULTS["boundary"]).upper(),
+            description="Container the school is kept inside by the boundary force", **opts),
+        "boundary_center": FloatVectorProperty(
+            name="Centre", size=3, subtype='TRANSLATION', unit='LENGTH',
+            default=tuple(_CORE_DEFAULTS["boundary_center"]),
+            description="Centre of the container (m)", **opts),
+        "boundary_size": FloatVectorProperty(
+            name="Size", size=3, subtype='XYZ_LENGTH', unit='LENGTH',
+            default=tuple(_CORE_DEFAULTS["boundary_size"]),
+            description="Half-extents of the box, or the sphere's radius as X (m)",
+            **size_limits, **opts),
+    }
 
 
 def param_annotations(hard_limits):
-    return {f.name: make_property(f, hard_limits) for f in FIELDS}
+    ann = {f.name: make_property(f, hard_limits) for f in FIELDS}
+    ann.update(_container_annotations(hard_limits))
+    return ann
+
+
+def core_value(name, value):
+    """A property's value as SchoolParams takes it."""
+    if name == "boundary":
+        return value.lower()
+    if name in ("boundary_center", "boundary_size"):
+        return tuple(float(v) for v in value)
+    return value
+
+
+def warmup_property(hard_limits):
+    limits = dict(min=0.0, max=3600.0) if hard_limits else {"options": {'SKIP_SAVE'}}
+    return FloatProperty(
+        name="Warm-up", default=2.0, soft_min=0.0, soft_max=30.0, subtype='TIME_ABSOLUTE',
+        description="Seconds simulated before the first frame, so the school has formed by "
+        "then", **limits)
 
 
 def _poll_body_object(_self, obj):
@@ -159,6 +210,7 @@ def _settings_annotations():
             description="Simulate at the scene's frame rate; off: the rate below"),
         "fps": FloatProperty(name="FPS", default=24.0, min=0.001, max=1000.0, precision=3,
                              description="Frames per second of the simulation (one key a frame)"),
+        "warmup": warmup_property(hard_limits=True),
     }
     ann.update(param_annotations(hard_limits=True))
     return ann
