@@ -1,0 +1,127 @@
+"""Installing from the zip, what enabling registers, what a broken core says, and disabling."""
+
+import os
+import re
+import shutil
+import sys
+import zipfile
+
+import bpy
+import pytest
+
+import helpers
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def test_zip_matches_this_python(zip_path):
+    tag = "py%d%d" % sys.version_info[:2]
+    assert os.path.basename(zip_path).endswith("-%s.zip" % tag)
+    kind = "ext" if bpy.app.version >= (4, 2, 0) else "addon"
+    assert "-%s-" % kind in os.path.basename(zip_path)
+    with zipfile.ZipFile(zip_path) as zf:
+        names = zf.namelist()
+    prefix = "" if kind == "ext" else "shoal_blender/"
+    assert prefix + "__init__.py" in names
+    assert prefix + "shoal/__init__.py" in names
+    cores = [n for n in names if re.match(re.escape(prefix) + r"shoal/_core\..*\.so$", n)]
+    assert cores == [prefix + "shoal/_core.cpython-%d%d-x86_64-linux-gnu.so" % sys.version_info[:2]]
+
+
+def test_installed_into_the_clean_user_configuration(addon):
+    user_dirs = [os.environ[k] for k in ("BLENDER_USER_SCRIPTS", "BLENDER_USER_EXTENSIONS",
+                                         "BLENDER_USER_CONFIG") if os.environ.get(k)]
+    assert user_dirs, "run.py sets a clean user configuration"
+    path = os.path.realpath(addon.__file__)
+    assert any(path.startswith(os.path.realpath(d) + os.sep) for d in user_dirs), path
+    expected = "bl_ext.user_default.shoal_blender" if bpy.app.version >= (4, 2, 0) else "shoal_blender"
+    assert addon.__name__ == expected
+
+
+def test_enable_registers_operators_settings_and_panel(addon):
+    assert hasattr(bpy.ops.shoal, "bake_school") and hasattr(bpy.ops.shoal, "clear_school")
+    assert hasattr(bpy.types, "SHOAL_PT_school")
+    assert isinstance(bpy.context.scene.shoal, bpy.types.PropertyGroup)
+    rna = bpy.ops.shoal.bake_school.get_rna_type()
+    assert rna.bl_rna.identifier == "SHOAL_OT_bake_school"
+    assert {'REGISTER', 'UNDO'} <= set(bpy.types.SHOAL_OT_bake_school.bl_options)
+
+
+def test_properties_mirror_school_params(addon, core):
+    """Every parameter of the core is a scene setting and an operator property, with the core's
+    default, range, unit and description."""
+    settings_rna = bpy.types.Scene.bl_rna.properties["shoal"].fixed_type.bl_rna
+    op_rna = bpy.ops.shoal.bake_school.get_rna_type()
+    for row in core.SchoolParams.fields():
+        name = row["name"]
+        prop = settings_rna.properties[name]
+        assert name in op_rna.properties, name
+        assert prop.description and row["doc"][:20].lower() in prop.description.lower(), name
+        if row["type"] == "real":
+            assert prop.type == 'FLOAT'
+            assert prop.default == pytest.approx(row["default"], rel=1e-6)
+            assert prop.hard_min == pytest.approx(row["min"], rel=1e-6)
+            assert prop.hard_max == pytest.approx(row["max"], rel=1e-6)
+        else:
+            assert prop.type == 'INT'
+            assert prop.default == row["default"]
+            assert prop.hard_min == row["min"]
+            assert prop.hard_max == min(row["max"], 2**31 - 1)
+        unit = row["unit"]
+        if unit == "m":
+            assert prop.unit == 'LENGTH'
+        elif unit == "rad":
+            assert prop.unit == 'ROTATION'
+        elif unit == "s":
+            assert prop.subtype == 'TIME_ABSOLUTE'
+        elif unit not in ("", "fish", "fraction"):
+            assert "(%s)" % unit in prop.name, (name, prop.name)
+
+
+def _broken_zip(zip_path, tmp_path, mode):
+    """A copy of the zip whose compiled core is missing, or named for another Python."""
+    out = tmp_path / ("broken-%s-%s" % (mode, os.path.basename(zip_path)))
+    with zipfile.ZipFile(zip_path) as src, zipfile.ZipFile(out, "w") as dst:
+        for item in src.infolist():
+            name = item.filename
+            if "/_core." in name and name.endswith(".so"):
+                if mode == "missing":
+                    continue
+                name = re.sub(r"cpython-\d+", "cpython-399", name)
+            dst.writestr(name, src.read(item.filename))
+    return out
+
+
+@pytest.mark.parametrize("mode", ["wrong-python", "missing"])
+def test_broken_core_says_why_instead_of_a_traceback(zip_path, tmp_path, mode):
+    broken = _broken_zip(zip_path, tmp_path, mode)
+    env = {k: str(tmp_path / k.lower()) for k in
+           ("BLENDER_USER_CONFIG", "BLENDER_USER_SCRIPTS", "BLENDER_USER_EXTENSIONS")}
+    for d in env.values():
+        os.makedirs(d, exist_ok=True)
+    r = helpers.run_blender(os.path.join(HERE, "scripts", "enable_zip.py"), [broken], env=env)
+    out = r.stdout + r.stderr
+    assert r.returncode == 0, out
+    assert "SHOAL_ENABLED has_bake=False has_notice=True" in out, out
+    assert [t for t in helpers.tracebacks(out) if "shoal" in t] == []
+    here = "Python %d.%d" % sys.version_info[:2]
+    assert here in out and ("-py%d%d.zip" % sys.version_info[:2]) in out, out
+    if mode == "wrong-python":
+        assert "built for CPython 3.99" in out, out
+    else:
+        assert "no compiled module" in out, out
+    # The command line says the same in one line and exits 3.
+    cli = os.path.join(r.stdout.split("SHOAL_ADDON_DIR ")[1].split()[0], "cli.py")
+    r = helpers.run_blender(cli, ["--fish", "3"], env=env)
+    errors = [l for l in r.stderr.splitlines() if l.startswith("shoal: error:")]
+    assert r.returncode == 3, r.stdout + r.stderr
+    assert len(errors) == 1, r.stderr
+    assert "CPython" in errors[0] or "compiled module" in errors[0], errors
+
+
+@pytest.mark.last
+def test_disable_unregisters_everything(addon):
+    helpers.disable(addon.__name__)
+    assert not hasattr(bpy.types, "SHOAL_OT_bake_school")
+    assert not hasattr(bpy.types, "SHOAL_PT_school")
+    assert not hasattr(bpy.types.Scene, "shoal")

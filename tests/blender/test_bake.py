@@ -1,0 +1,195 @@
+"""What a bake makes (objects, bones, Actions, keys, bodies), that it survives save and reopen,
+that baking again replaces it, and that clearing leaves nothing behind."""
+
+import math
+
+import bpy
+import numpy as np
+import pytest
+
+import helpers
+
+N, FRAMES, SEED = 6, 36, 11
+SLOTTED = bpy.app.version >= (4, 4, 0)
+
+
+def bake(**kw):
+    args = dict(count=N, seed=SEED, frame_start=1, frame_end=FRAMES, warmup=1.0, body='MESH')
+    args.update(kw)
+    assert bpy.ops.shoal.bake_school(**args) == {'FINISHED'}
+
+
+def reference(core, count=N, frames=FRAMES, **params):
+    """The core's trajectory for the same settings as ``bake``."""
+    return core.simulate(core.SchoolParams(count=count, seed=SEED, **params), frames, fps=24.0,
+                         warmup=1.0)
+
+
+def fcurves(action):
+    if not SLOTTED:
+        return list(action.fcurves)
+    return [fc for layer in action.layers for strip in layer.strips
+            for bag in strip.channelbags for fc in bag.fcurves]
+
+
+def keys(fcurve):
+    co = np.empty(2 * len(fcurve.keyframe_points), dtype=np.float32)
+    fcurve.keyframe_points.foreach_get("co", co)
+    return co.reshape(-1, 2)
+
+
+def check_structure(core, traj, body='MESH'):
+    fish = helpers.fish_objects()
+    assert [o.name for o in fish] == ["Shoal_%03d" % i for i in range(N)]
+    coll = bpy.data.collections["Shoal"]
+    assert coll.name in bpy.context.scene.collection.children
+    assert len(bpy.data.armatures) == 1  # every fish shares the unit-length rig
+    for i, obj in enumerate(fish):
+        bones = obj.data.bones
+        assert [b.name for b in bones] == ["bone_%d" % k for k in range(10)]
+        assert bones[0].parent is None
+        for k in range(1, 10):
+            assert bones[k].parent == bones[k - 1] and bones[k].use_connect
+        scale = obj.scale[0]
+        assert tuple(obj.scale) == pytest.approx((scale,) * 3)
+        assert scale == pytest.approx(traj.body_lengths[i], rel=1e-6)
+        lengths = np.array([b.length * scale for b in bones])
+        np.testing.assert_allclose(lengths, traj.bone_lengths[i], rtol=1e-5)
+        assert np.all(np.diff(lengths) < 0)  # closer toward the tail
+        assert tuple(bones[0].head_local) == pytest.approx((core.SNOUT_OFFSET, 0, 0), abs=1e-6)
+        assert tuple(bones[9].tail_local) == pytest.approx((core.SNOUT_OFFSET - 1, 0, 0), abs=1e-5)
+        for b in bones:  # along -X, local Z = armature +Z: Euler Z is the bend
+            assert tuple(b.matrix_local.col[1][:3]) == pytest.approx((-1, 0, 0), abs=1e-6)
+            assert tuple(b.matrix_local.col[2][:3]) == pytest.approx((0, 0, 1), abs=1e-6)
+        assert obj.rotation_mode == 'QUATERNION'
+        assert {p.rotation_mode for p in obj.pose.bones} == {'XYZ'}
+        check_action(obj, i, traj)
+    actions = {o.animation_data.action.name for o in fish}
+    assert len(actions) == N  # one Action per fish
+    check_bodies(fish, body)
+
+
+def check_action(obj, i, traj):
+    action = obj.animation_data.action
+    curves = fcurves(action)
+    paths = [(fc.data_path, fc.array_index) for fc in curves]
+    expected = [("location", k) for k in range(3)] + [("rotation_quaternion", k) for k in range(4)]
+    expected += [('pose.bones["bone_%d"].rotation_euler' % k, 2) for k in range(10)]
+    assert paths == expected  # a single Euler-Z curve per bone, not four
+    groups = [fc.group.name for fc in curves]
+    assert groups == ["Object Transforms"] * 7 + ["bone_%d" % k for k in range(10)]
+    if SLOTTED:
+        assert len(action.slots) == 1 and len(action.layers) == 1
+        assert obj.animation_data.action_slot == action.slots[0]
+        assert action.slots[0].target_id_type == 'OBJECT'
+    frames = np.arange(1, FRAMES + 1, dtype=np.float32)
+    q = traj.orientations[:, i]
+    for c, fc in enumerate(curves):
+        co = keys(fc)
+        assert co.shape == (FRAMES, 2)
+        np.testing.assert_array_equal(co[:, 0], frames)
+        if c < 3:
+            np.testing.assert_allclose(co[:, 1], traj.positions[:, i, c], rtol=0, atol=1e-6)
+        elif c >= 7:
+            np.testing.assert_allclose(co[:, 1], traj.bone_angles[:, i, c - 7], atol=1e-6)
+        assert {k.interpolation for k in fc.keyframe_points} == {'BEZIER'}
+    # The same rotation as the core's (q or -q), with signs that never jump between frames.
+    quat = np.stack([keys(curves[3 + k])[:, 1] for k in range(4)], axis=1).astype(np.float64)
+    assert np.all(np.abs(np.einsum("fk,fk->f", quat, q)) > 0.99999)
+    assert np.all(np.einsum("fk,fk->f", quat[1:], quat[:-1]) > 0.0)
+
+
+def check_bodies(fish, body):
+    bodies = [o for o in bpy.data.collections["Shoal"].objects if o.type == 'MESH']
+    if body == 'NONE':
+        assert bodies == []
+        return
+    assert len(bodies) == N
+    assert len({o.data.name for o in bodies}) == 1  # one mesh shared by the school
+    by_parent = {o.parent.name: o for o in bodies}
+    for arm in fish:
+        mesh_obj = by_parent[arm.name]
+        mods = [m for m in mesh_obj.modifiers if m.type == 'ARMATURE']
+        if body == 'CONE':
+            assert mods == []
+        else:
+            assert len(mods) == 1 and mods[0].object == arm and mods[0].use_vertex_groups
+            assert [g.name for g in mesh_obj.vertex_groups] == ["bone_%d" % k for k in range(10)]
+
+
+def test_bake_makes_the_school(core, scene):
+    bake()
+    check_structure(core, reference(core))
+
+
+def test_bake_with_cones_and_without_bodies(core, scene):
+    bake(body='CONE')
+    check_bodies(helpers.fish_objects(), 'CONE')
+    bake(body='NONE')
+    check_bodies(helpers.fish_objects(), 'NONE')
+    assert len(bpy.data.meshes) == 0 and len(bpy.data.materials) == 0
+
+
+def test_custom_body_mesh(core, scene):
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=12, ring_count=6)
+    user = bpy.context.active_object
+    user.scale = (3.0, 1.0, 1.0)
+    user_mesh = user.data.name
+    bake(body='OBJECT', body_object=user.name)
+    bodies = [o for o in bpy.data.collections["Shoal"].objects if o.type == 'MESH']
+    assert len(bodies) == N and bodies[0].data.name != user_mesh
+    xs = [v.co.x for v in bodies[0].data.vertices]
+    assert max(xs) == pytest.approx(core.SNOUT_OFFSET, abs=1e-5)
+    assert max(xs) - min(xs) == pytest.approx(1.0, abs=1e-5)
+    assert scene.shoal.body_object == user
+    bpy.ops.shoal.clear_school()
+    assert bpy.data.objects.get(user.name) == user and user.data.name == user_mesh
+
+
+def test_save_reopen_bake_again_clear(core, scene, tmp_path):
+    before = helpers.snapshot()
+    bake()
+    traj = reference(core)
+    path = str(tmp_path / "school.blend")
+    assert bpy.ops.wm.save_as_mainfile(filepath=path) == {'FINISHED'}
+    helpers.empty_scene()
+    assert bpy.ops.wm.open_mainfile(filepath=path) == {'FINISHED'}
+    check_structure(core, traj)
+    settings = bpy.context.scene.shoal
+    assert (settings.count, settings.seed, settings.frame_start, settings.frame_end) == (
+        N, SEED, 1, FRAMES)
+    assert not settings.use_scene_frames and settings.warmup == 1.0
+    first = {o.name: keys(fcurves(o.animation_data.action)[9]).copy()
+             for o in helpers.fish_objects()}
+    # Baking again with no arguments: the same school from the saved settings, replacing the old.
+    assert bpy.ops.shoal.bake_school() == {'FINISHED'}
+    check_structure(core, traj)
+    assert len(bpy.data.objects) == 2 * N and len(bpy.data.actions) == N
+    for obj in helpers.fish_objects():
+        np.testing.assert_array_equal(keys(fcurves(obj.animation_data.action)[9]), first[obj.name])
+    assert bpy.ops.shoal.clear_school() == {'FINISHED'}
+    after = helpers.snapshot()
+    for attr in ("objects", "meshes", "armatures", "actions", "materials", "collections"):
+        assert after[attr] == before[attr], attr
+    for attr in ("objects", "meshes", "armatures", "actions", "materials"):
+        assert [i.name for i in getattr(bpy.data, attr) if i.users == 0] == [], attr
+
+
+def test_two_schools_live_side_by_side(core, scene):
+    bake(school_name="Herring", count=3)
+    bake(school_name="Sprat", count=4, body='CONE')
+    assert len(helpers.fish_objects("Herring")) == 3 and len(helpers.fish_objects("Sprat")) == 4
+    bpy.ops.shoal.clear_school(school_name="Herring")
+    assert "Herring" not in bpy.data.collections and len(helpers.fish_objects("Sprat")) == 4
+    assert bpy.ops.shoal.clear_school(school_name="Sprat") == {'FINISHED'}
+    assert len(bpy.data.objects) == 0 and len(bpy.data.actions) == 0
+
+
+def test_scene_frame_range_and_rate_by_default(core, scene):
+    scene.frame_start, scene.frame_end = 5, 28
+    scene.render.fps, scene.render.fps_base = 30, 1.0
+    assert bpy.ops.shoal.bake_school(count=2, body='NONE') == {'FINISHED'}
+    coll = bpy.data.collections["Shoal"]
+    assert (coll["shoal_frame_start"], coll["shoal_frame_end"], coll["shoal_fps"]) == (5, 28, 30.0)
+    co = keys(fcurves(helpers.fish_objects()[0].animation_data.action)[0])
+    assert co[0, 0] == 5 and co[-1, 0] == 28 and len(co) == 24
