@@ -59,6 +59,10 @@ def _explain(exc):
             % (sys.version_info[0], sys.version_info[1], needed_tag(),
                sysconfig.get_config_var("EXT_SUFFIX") or ".so"))
     found = _compiled_modules()
+    missing = getattr(exc, "name", None)
+    if isinstance(exc, ImportError) and missing and not missing.startswith(("shoal", __package__)):
+        return ("The shoal core needs the Python module '%s', which this Blender's Python does "
+                "not have. %s (Import error: %s)" % (missing.split(".")[0], here, exc))
     if not os.path.isdir(CORE_DIR):
         what = "The add-on has no embedded core package (%s is missing)." % CORE_DIR
     elif not found:

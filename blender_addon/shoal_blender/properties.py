@@ -11,6 +11,7 @@ step with the core. Two flavours:
 """
 
 import bpy
+import numpy as np
 from bpy.props import (BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty,
                        IntProperty, PointerProperty, StringProperty)
 
@@ -166,12 +167,20 @@ def param_annotations(hard_limits):
     return ann
 
 
+def _shortest(value):
+    """The shortest decimal that a float32 property value stands for: Blender keeps 0.2 as
+    0.200000003, and the core should get the 0.2 the user typed (which is its default)."""
+    return float(str(np.float32(value)))
+
+
 def core_value(name, value):
     """A property's value as SchoolParams takes it."""
     if name == "boundary":
         return value.lower()
     if name in ("boundary_center", "boundary_size"):
-        return tuple(float(v) for v in value)
+        return tuple(_shortest(v) for v in value)
+    if isinstance(value, float):
+        return _shortest(value)
     return value
 
 
