@@ -284,6 +284,11 @@ def _build_bones(context, obj, fractions, snout):
     bones), then return to Object Mode with the previous active object restored."""
     view_layer = context.view_layer
     previous = view_layer.objects.active
+    # Edit Mode takes in every selected armature: let only this one be selected meanwhile.
+    selected = [o for o in view_layer.objects if o.select_get()]
+    for other in selected:
+        other.select_set(False)
+    obj.select_set(True)
     view_layer.objects.active = obj
     bpy.ops.object.mode_set(mode='EDIT')
     try:
@@ -302,6 +307,9 @@ def _build_bones(context, obj, fractions, snout):
             parent = bone
     finally:
         bpy.ops.object.mode_set(mode='OBJECT')
+        obj.select_set(False)
+        for other in selected:
+            other.select_set(True)
         view_layer.objects.active = previous
 
 
