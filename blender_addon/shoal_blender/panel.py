@@ -22,6 +22,7 @@ class SHOAL_PT_school(bpy.types.Panel):
         settings = context.scene.shoal
         layout.prop(settings, "school_name")
         col = layout.column(align=True)
+        col.use_property_split = False  # full names inside the fields: the sidebar is narrow
         for name in MAIN_PARAMS:
             if name in properties.PARAM_NAMES:
                 col.prop(settings, name)
@@ -79,6 +80,7 @@ class SHOAL_PT_behaviour(bpy.types.Panel):
         layout.use_property_decorate = False
         settings = context.scene.shoal
         col = layout.column(align=True)
+        col.use_property_split = False
         for name in properties.PARAM_NAMES:
             if name not in MAIN_PARAMS and name not in properties.CONTAINER_NAMES:
                 col.prop(settings, name)
