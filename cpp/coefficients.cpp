@@ -16,11 +16,6 @@ Coefficients make_coefficients(const SchoolParams& p) {
   c.avoidance = float(p.avoidance);
   c.optimal_distance = float(p.optimal_distance);
   c.collision_distance = float(p.collision_distance);
-  // A body is a slender rod about one length long: two fish one behind the other touch when
-  // their centres are a body length apart, two side by side only when they are a body width
-  // apart. Personal space is therefore an ellipsoid, collision_distance to the side and
-  // collision_distance + 0.6 L fore and aft, so that in line they keep clear of each other.
-  c.fore_aft_reach = float(p.collision_distance + 0.6);
   c.perception_radius = float(p.perception_radius);
   c.cos_half_view = float(std::cos(0.5 * p.field_of_view * kDegree));
   c.max_acceleration = float(p.max_acceleration);

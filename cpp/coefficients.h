@@ -14,8 +14,7 @@ struct Coefficients {
   float centring;             // 1/s^2
   float avoidance;            // 1/s^2
   float optimal_distance;     // L
-  float collision_distance;   // L, lateral radius of personal space
-  float fore_aft_reach;       // L, fore-aft radius of personal space
+  float collision_distance;   // L, gap between body axes where fish start to push apart
   float perception_radius;    // L
   float cos_half_view;        // cosine of half the field of view
   float max_acceleration;     // L/s^2

@@ -71,7 +71,9 @@ Kinematics integrate(const Kinematics& now, const FishTraits& fish, const glm::v
   // vertical: fish hold their depth), written as the acceleration that turns by that angle.
   const glm::vec3 left = left_of(now.heading);
   const glm::vec3 up = glm::cross(now.heading, left);
-  const float turning_speed = std::max(now.speed, kTurningSpeedFloor * l);
+  // The turn is taken at the new speed, the speed the fish covers its path with this step, so
+  // that the radius limit holds for the path actually swept.
+  const float turning_speed = std::max(next.speed, kTurningSpeedFloor * l);
   const float drift = c.wander * turning_speed / std::sqrt(dt);
   const glm::vec3 normal = steering - along * now.heading +
                            drift * (noise_left * left + (noise_up / 3.0f) * up);

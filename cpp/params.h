@@ -51,14 +51,14 @@ enum class BoundaryShape : int { kNone = 0, kBox = 1, kSphere = 2 };
     "a1: spring toward the optimal distance from the nearest neighbour")                         \
   X(attraction, REAL, 1.0, 0.0, 1000.0, "1/s^2",                                                 \
     "a2: schooling spring toward the optimal distance, averaged over visible neighbours")        \
-  X(centring, REAL, 0.02, 0.0, 100.0, "1/s^2",                                                   \
+  X(centring, REAL, 0.2, 0.0, 100.0, "1/s^2",                                                   \
     "g: pull toward the school's centre (keeps stragglers from being lost)")                      \
   X(avoidance, REAL, 60.0, 0.0, 10000.0, "1/s^2",                                                \
     "collision avoidance: push out of a neighbour's personal space")                              \
   X(optimal_distance, REAL, 0.7, 0.05, 10.0, "L",                                                \
     "preferred distance to neighbours (nearest-neighbour distance 0.5 - 1 L)")                   \
-  X(collision_distance, REAL, 0.3, 0.01, 5.0, "L",                                               \
-    "lateral radius of a fish's personal space (fore-aft it reaches a body length)")             \
+  X(collision_distance, REAL, 0.5, 0.01, 5.0, "L",                                               \
+    "personal space: two fish push apart when their body axes come this close")                  \
   X(perception_radius, REAL, 1.5, 0.1, 20.0, "L", "how far a fish notices its neighbours")         \
   X(field_of_view, REAL, 270.0, 0.0, 360.0, "deg",                                               \
     "visual field; the rest is a blind sector behind (the lateral line still senses it)")        \
@@ -77,9 +77,9 @@ enum class BoundaryShape : int { kNone = 0, kBox = 1, kSphere = 2 };
   X(wander, REAL, 0.3, 0.0, 10.0, "rad/s^0.5", "random heading drift (rotational diffusion)")     \
   X(spawn_radius, REAL, 0.0, 0.0, 1e6, "m",                                                      \
     "radius of the sphere the fish start in; 0 = sized for the optimal distance")                \
-  X(heading_spread, REAL, 0.5, 0.0, 3.15, "rad",                                                 \
+  X(heading_spread, REAL, 0.25, 0.0, 3.15, "rad",                                                 \
     "initial headings lie within this angle of +X (pi = every direction)")                       \
-  X(boundary_strength, REAL, 10.0, 0.0, 1e4, "1/s^2", "push back from the container's walls")    \
+  X(boundary_strength, REAL, 40.0, 0.0, 1e4, "1/s^2", "push back from the container's walls")    \
   X(boundary_margin, REAL, 2.0, 0.0, 100.0, "L", "distance from a wall where the push starts")   \
   X(max_substep, REAL, 0.01, 1e-4, 0.1, "s", "longest integration step; longer steps are split")
 

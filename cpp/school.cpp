@@ -62,10 +62,10 @@ void School::spawn() {
   mean_length_ = float(length_sum / n);
 
   // Places: the N points nearest the centre of a jittered lattice, spaced at the optimal
-  // distance across the school and at least 1.1 body lengths along it, so that fish start
+  // distance across the school and at least 1.4 body lengths along it, so that fish start
   // clear of each other's bodies. A caller's spawn_radius instead scatters them uniformly.
   const double across = params_.optimal_distance * mean_length_;
-  const double along = std::max(params_.optimal_distance, 1.1) * mean_length_;
+  const double along = std::max(params_.optimal_distance, 1.4) * mean_length_;
   const int half = int(std::ceil(std::cbrt(3.0 * n / (4.0 * kPi)))) + 2;
   struct Site { long long r2; int index; int i, j, k; };
   std::vector<Site> sites;
@@ -91,7 +91,7 @@ void School::spawn() {
       const double radius = params_.spawn_radius * std::cbrt(random_uniform(seed, s, 16));
       p = glm::length(g) > 0.0 ? g * (radius / glm::length(g)) : glm::dvec3(0.0);
     } else {
-      const double jitter = 0.2;
+      const double jitter = 0.15;
       p = glm::dvec3((sites[i].i + jitter * (random_uniform(seed, s, 7) - 0.5)) * along,
                      (sites[i].j + jitter * (random_uniform(seed, s, 8) - 0.5)) * across,
                      (sites[i].k + jitter * (random_uniform(seed, s, 9) - 0.5)) * across);
@@ -135,6 +135,8 @@ void School::rebuild_grid(float cell_size) const {
     snapshot_.hx[s] = k.heading.x;
     snapshot_.hy[s] = k.heading.y;
     snapshot_.hz[s] = k.heading.z;
+    snapshot_.length[s] = traits_[order[s]].length;
+    snapshot_.speed[s] = k.speed;
   }
 }
 
@@ -162,7 +164,7 @@ void School::substep(float dt) {
       const int i = order[s];
       const Kinematics& now = state_[i];
       const FishTraits& fish = traits_[i];
-      const SelfView self{s, now.position, now.heading, fish.length, c_.cruise_speed * fish.length};
+      const SelfView self{s, now.position, now.heading, fish.length, c_.cruise_speed * fish.length, now.speed};
       const SteeringRequests requests = steer(self, snapshot_, grid_, school, c_);
       const glm::vec3 steering = allocate(requests, c_.max_acceleration * fish.length);
       const float noise_left = wander ? float(random_normal(seed, wander_stream(i), counter)) : 0.0f;
@@ -241,6 +243,10 @@ void School::write_swimming_numbers(float* out) const {
   for (int i = 0; i < count(); ++i) out[i] = traits_[i].swimming_number;
 }
 
+void School::write_yaw_rates(float* out) const {
+  for (int i = 0; i < count(); ++i) out[i] = state_[i].yaw_rate;
+}
+
 void School::set_state(const float* positions, const float* velocities) {
   const int n = count();
   for (int i = 0; i < 3 * n; ++i) {
@@ -278,7 +284,7 @@ SteeringBreakdown School::steering() const {
   const std::vector<int>& order = grid_.order();
   for (int s = 0; s < count(); ++s) {
     const int i = order[s];
-    const SelfView self{s, state_[i].position, state_[i].heading, traits_[i].length, c_.cruise_speed * traits_[i].length};
+    const SelfView self{s, state_[i].position, state_[i].heading, traits_[i].length, c_.cruise_speed * traits_[i].length, state_[i].speed};
     out.requests[i] = steer(self, snapshot_, grid_, school, c_);
     out.allocated[i] = allocate(out.requests[i], c_.max_acceleration * traits_[i].length);
   }

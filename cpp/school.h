@@ -48,6 +48,7 @@ class School {
   void write_body_lengths(float* out_m) const;          // N
   void write_phases(float* out_rad) const;              // N
   void write_swimming_numbers(float* out) const;        // N
+  void write_yaw_rates(float* out_rad_s) const;         // N, smoothed, positive = left
 
   /// Replaces positions (m) and velocities (m/s; speed along the direction, which becomes the
   /// heading, clamped to the pitch limit). Throws std::invalid_argument on non-finite values or

@@ -4,10 +4,12 @@
 //   x'' = -gamma x' + alpha n + beta d + a1 f(r_nearest) + sum_j a2 f(r_j) + g,
 // is split in two. Drag (-gamma x') and propulsion (alpha n, along the body axis) are
 // locomotion: they set the speed and are always applied (motion.h). The other terms steer, and
-// they are grouped into Reynolds' three rules, each an acceleration request, plus the walls:
-//   1. collision avoidance: push out of personal space, and the nearest-neighbour spring
-//      a1 f(r_nearest) while it repels (closer than the optimal distance);
-//   2. the container's walls;
+// they are grouped into Reynolds' three rules, each an acceleration request, after the walls:
+//   1. the container's walls (a wall is harder than a neighbour: it comes first, as obstacle
+//      avoidance does in Reynolds 1999);
+//   2. collision avoidance: push apart two bodies whose axes come within collision_distance
+//      (bodies are rods, so the gap is measured between the axes), and the nearest-neighbour
+//      spring a1 f(r_nearest) while it repels (closer than the optimal distance);
 //   3. velocity matching: the head-axis term beta d, turning toward the best heading;
 //   4. flock centring: the nearest-neighbour spring while it attracts, the schooling term
 //      a2 f averaged over the visible neighbours (an average, not the seed's plain sum, so that
@@ -29,15 +31,17 @@
 
 namespace shoal {
 
-/// Fish positions and headings gathered in the spatial hash's sorted order (struct of arrays,
-/// 24 bytes a fish), read by every fish's neighbour loop during a step.
+/// Fish positions, headings and lengths gathered in the spatial hash's sorted order (struct of
+/// arrays, 32 bytes a fish), read by every fish's neighbour loop during a step.
 struct Snapshot {
   std::vector<float> x, y, z;     // m
   std::vector<float> hx, hy, hz;  // unit heading
+  std::vector<float> length;      // m
+  std::vector<float> speed;       // m/s
   void resize(int n);
 };
 
-/// The steering requests of one fish (m/s^2), in priority order.
+/// The steering requests of one fish (m/s^2); allocate() takes them boundary first.
 struct SteeringRequests {
   glm::vec3 collision{0.0f};
   glm::vec3 boundary{0.0f};
@@ -53,6 +57,7 @@ struct SelfView {
   glm::vec3 heading;   // unit
   float length;        // m
   float cruise_speed;  // m/s
+  float speed;         // m/s, now
 };
 
 /// Where the school is: its centroid and the radius it would fill at its optimal spacing (m).
@@ -68,7 +73,7 @@ SteeringRequests steer(const SelfView& self, const Snapshot& snapshot, const Spa
 /// Reynolds' prioritised allocation of the requests within `budget` (m/s^2).
 glm::vec3 allocate(const SteeringRequests& requests, float budget);
 
-/// Push back from the container's walls (m/s^2) for a fish of the given length (m).
-glm::vec3 boundary_push(const glm::vec3& position, float length, const Coefficients& c);
+/// Push back from the container's walls (m/s^2) for a fish of the given heading and length (m).
+glm::vec3 boundary_push(const glm::vec3& position, const glm::vec3& heading, float length, const Coefficients& c);
 
 }  // namespace shoal

@@ -25,25 +25,43 @@ std::array<double, kBoneCount + 1> joint_positions() {
 }
 
 // The shape of an unscaled wave. The midline is y(x, phi) = h(x) sin(phi - 2 pi x / lambda),
-// i.e. y = Im(e^{i phi} Y(x)) with the phasor Y(x) = h(x) e^{-2 pi i x / lambda}. Segment k's
-// slope dy/dx is then the phasor S_k = (Y(x_{k+1}) - Y(x_k)) / len_k. A chain pointing
-// backwards along -X with slope s has direction angle pi - atan(s) ~ pi - s, and by the forward
-// kinematics convention that angle is pi + sum_{j<=k} theta_j, so theta_k = -(s_k - s_{k-1})
-// with s_{-1} = 0 (the fish frame). Each theta_k is thus Im(e^{i phi} J_k) with
-// J_k = -(S_k - S_{k-1}): a sinusoid |J_k| sin(phi - d_k) with d_k = -arg J_k. The small-slope
-// step is corrected afterwards by scaling the amplitudes until the exact forward kinematics
-// gives the requested tail swing.
+// i.e. y = Im(e^{i phi} Y(x)) with the phasor Y(x) = h(x) e^{-2 pi i x / lambda}.
+//
+// The chain hangs from the snout, which stays on the fish frame's axis, while a real snout
+// swings by h(0) = 0.02 L. So the chain takes the published shape moved rigidly to put the
+// snout on the axis: Y_c(x) = Y(x) - Y(0) - x S, a translation and a rotation about the snout,
+// with the rotation S the one that keeps Y_c closest to Y over the joints in least squares:
+// minimising sum_j |Y(0) + x_j S|^2 gives S = -Y(0) sum_j x_j / sum_j x_j^2. (Over the body
+// this lands within about 0.006 L of the published half-amplitudes.)
+//
+// Segment k's slope dy/dx is the phasor S_k = (Y_c(x_{k+1}) - Y_c(x_k)) / len_k. A chain
+// pointing backwards along -X with slope s has direction angle pi - atan(s) ~ pi - s, and by
+// the forward kinematics convention that angle is pi + sum_{j<=k} theta_j, so
+// theta_k = -(s_k - s_{k-1}) with s_{-1} = 0 (the fish frame). Each theta_k is thus
+// Im(e^{i phi} J_k) with J_k = -(S_k - S_{k-1}): a sinusoid |J_k| sin(phi - d_k) with
+// d_k = -arg J_k. The small-slope step is corrected afterwards by scaling the amplitudes until
+// the exact forward kinematics gives the requested tail swing.
 WaveShape unscaled_wave(double wavelength) {
   const auto x = joint_positions();
   const auto fractions = bone_length_fractions();
   const double wavenumber = 2.0 * kPi / wavelength;
+  std::array<Phasor, kBoneCount + 1> midline{};
+  double sum_x = 0.0;
+  double sum_x2 = 0.0;
+  for (int j = 0; j <= kBoneCount; ++j) {
+    midline[j] = carangiform_envelope(x[j]) * std::polar(1.0, -wavenumber * x[j]);
+    sum_x += x[j];
+    sum_x2 += x[j] * x[j];
+  }
+  const Phasor snout = midline[0];
+  const Phasor rotation = -snout * (sum_x / sum_x2);
+  for (int j = 0; j <= kBoneCount; ++j) midline[j] -= snout + x[j] * rotation;
+
   WaveShape wave;
   Phasor previous_slope = 0.0;
   double previous_delay = 0.0;
   for (int k = 0; k < kBoneCount; ++k) {
-    const Phasor y0 = carangiform_envelope(x[k]) * std::polar(1.0, -wavenumber * x[k]);
-    const Phasor y1 = carangiform_envelope(x[k + 1]) * std::polar(1.0, -wavenumber * x[k + 1]);
-    const Phasor slope = (y1 - y0) / fractions[k];
+    const Phasor slope = (midline[k + 1] - midline[k]) / fractions[k];
     const Phasor joint = -(slope - previous_slope);
     wave.amplitude[k] = std::abs(joint);
     // Unwrap: of the delays equal modulo a turn, take the one nearest to what the wave's travel
@@ -88,7 +106,7 @@ double tail_tip_lateral(const std::array<double, kBoneCount>& angles) {
 }
 
 double tail_swing(const WaveShape& wave) {
-  constexpr int kSamples = 256;
+  constexpr int kSamples = 1024;
   double lo = 0.0;
   double hi = 0.0;
   for (int s = 0; s < kSamples; ++s) {
