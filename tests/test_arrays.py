@@ -1,0 +1,90 @@
+"""The numpy boundary: dtypes, shapes, and every bad argument."""
+
+import math
+
+import numpy as np
+import pytest
+
+import shoal
+
+
+@pytest.fixture
+def school():
+    return shoal.School(shoal.SchoolParams(count=5, seed=1))
+
+
+def test_output_arrays(school):
+    expected = {"positions": (5, 3), "velocities": (5, 3), "orientations": (5, 4), "bone_angles": (5, 10),
+                "bone_lengths": (5, 10), "tail_beat_frequency": (5,), "body_lengths": (5,), "phases": (5,)}
+    for name, shape in expected.items():
+        a = getattr(school, name)
+        assert a.shape == shape and a.dtype == np.float32 and a.flags.c_contiguous, name
+    traj = shoal.simulate(school.params, 3)
+    for name, shape in expected.items():
+        want = shape if name in ("bone_lengths", "body_lengths") else (3,) + shape
+        a = getattr(traj, name)
+        assert a.shape == want and a.dtype == np.float32 and a.flags.c_contiguous, name
+
+
+@pytest.mark.parametrize(
+    "positions, velocities, match",
+    [
+        (np.zeros((5, 2), np.float32), np.ones((5, 3), np.float32), r"positions must have shape \(5, 3\), got \(5, 2\)"),
+        (np.zeros((4, 3), np.float32), np.ones((5, 3), np.float32), r"positions must have shape \(5, 3\), got \(4, 3\)"),
+        (np.zeros((5, 3), np.float32), np.ones((5, 3, 1), np.float32), r"velocities must have shape \(5, 3\), got \(5, 3, 1\)"),
+        (np.zeros((5, 3), np.float64), np.ones((5, 3), np.float32), "positions must have dtype float32, got float64"),
+        (np.zeros((5, 3), np.float32), np.ones((3, 5), np.float32).T, "velocities must be C-contiguous"),
+        ([[0, 0, 0]] * 5, np.ones((5, 3), np.float32), "positions must be a numpy array"),
+        (np.full((5, 3), np.nan, np.float32), np.ones((5, 3), np.float32), "positions must be finite"),
+        (np.zeros((5, 3), np.float32), np.zeros((5, 3), np.float32), "velocities must be non-zero"),
+    ],
+)
+def test_set_state_rejects_bad_arrays_and_changes_nothing(school, positions, velocities, match):
+    before = school.positions.copy(), school.velocities.copy()
+    with pytest.raises(ValueError, match=match):
+        school.set_state(positions, velocities)
+    np.testing.assert_array_equal(school.positions, before[0])
+    np.testing.assert_array_equal(school.velocities, before[1])
+
+
+def test_set_phases_rejects_bad_arrays(school):
+    with pytest.raises(ValueError, match=r"phases must have shape \(5,\), got \(6,\)"):
+        school.set_phases(np.zeros(6, np.float32))
+    with pytest.raises(ValueError, match="phases must be finite"):
+        school.set_phases(np.array([0, 0, np.inf, 0, 0], np.float32))
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.1, math.nan, math.inf, 61.0])
+def test_step_rejects_bad_dt(school, dt):
+    before = school.positions.copy()
+    with pytest.raises(ValueError, match="dt must be in"):
+        school.step(dt)
+    np.testing.assert_array_equal(school.positions, before)
+
+
+def test_advance_rejects_bad_arguments(school):
+    with pytest.raises(ValueError, match="frames must be at least 0"):
+        school.advance(-1, 24)
+    for fps in (0.0, -24.0, math.nan, 1e6):
+        with pytest.raises(ValueError, match="fps must be in"):
+            school.advance(1, fps)
+    with pytest.raises(TypeError):
+        school.advance("ten", 24)
+
+
+def test_simulate_rejects_bad_arguments():
+    params = shoal.SchoolParams(count=3)
+    with pytest.raises(ValueError, match="frames must be at least 1"):
+        shoal.simulate(params, 0)
+    with pytest.raises(ValueError, match="frames must be a whole number"):
+        shoal.simulate(params, 2.5)
+    with pytest.raises(ValueError, match="fps must be in"):
+        shoal.simulate(params, 2, fps=math.nan)
+    with pytest.raises(ValueError, match="warmup must be in"):
+        shoal.simulate(params, 2, warmup=-1)
+    with pytest.raises(TypeError, match="params must be a shoal.SchoolParams"):
+        shoal.simulate({"count": 3}, 2)
+    with pytest.raises(ValueError, match="more than 8 GB"):
+        shoal.simulate(shoal.SchoolParams(count=1_000_000), 1_000_000)
+    with pytest.raises(ValueError, match="min_speed"):
+        shoal.simulate(shoal.SchoolParams(min_speed=5.0), 2)

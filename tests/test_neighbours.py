@@ -1,0 +1,54 @@
+"""The spatial hash finds exactly the neighbours that brute force finds."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import shoal
+
+
+def brute_force(points, i, radius):
+    d2 = ((points - points[i]) ** 2).sum(axis=1)
+    return sorted(j for j in np.flatnonzero(d2 <= np.float32(radius) ** 2) if j != i)
+
+
+def school_at(points):
+    school = shoal.School(shoal.SchoolParams(count=len(points)))
+    velocities = np.tile(np.array([[0.4, 0.0, 0.0]], dtype=np.float32), (len(points), 1))
+    school.set_state(np.ascontiguousarray(points, dtype=np.float32), velocities)
+    return school
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    n=st.integers(2, 120),
+    scale=st.sampled_from([0.05, 1.0, 30.0, 5000.0]),
+    radius=st.floats(0.01, 3.0),
+    offset=st.floats(-1e4, 1e4),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_grid_equals_brute_force(n, scale, radius, offset, seed):
+    rng = np.random.default_rng(seed)
+    points = (rng.normal(size=(n, 3)) * scale + offset).astype(np.float32)
+    # Duplicates and points exactly on cell boundaries are the hard cases.
+    points[n // 2] = points[0]
+    points[-1] = np.float32(radius) * np.round(points[-1] / np.float32(radius))
+    school = school_at(points)
+    for i in range(n):
+        assert school.neighbours(i, radius) == brute_force(points, i, radius)
+
+
+def test_dense_school_neighbour_counts(settled):
+    points = settled.positions
+    radius = 1.5 * float(settled.params.body_length)
+    counts = [len(settled.neighbours(i, radius)) for i in range(settled.count)]
+    assert counts == [len(brute_force(points, i, radius)) for i in range(settled.count)]
+    assert np.mean(counts) > 3  # a real school, not scattered points
+
+
+def test_bad_neighbour_queries(settled):
+    with pytest.raises(ValueError, match="fish index 80 out of range"):
+        settled.neighbours(80, 1.0)
+    with pytest.raises(ValueError, match="radius"):
+        settled.neighbours(0, -1.0)

@@ -1,0 +1,107 @@
+"""SchoolParams: defaults, the field table, and every way a value can be wrong."""
+
+import math
+import pickle
+
+import pytest
+
+import shoal
+
+FIELDS = shoal.SchoolParams.fields()
+
+
+def test_defaults_match_table_and_are_valid():
+    params = shoal.SchoolParams()
+    params.validate()
+    for row in FIELDS:
+        assert getattr(params, row["name"]) == row["default"], row["name"]
+        assert row["min"] <= row["default"] <= row["max"], row["name"]
+        assert row["doc"], row["name"]
+
+
+def test_contract_names_exist():
+    names = {row["name"] for row in FIELDS}
+    assert {"count", "seed", "body_length", "body_length_spread", "swimming_number"} <= names
+    # Every coefficient of the seed's equation of motion has a keyword.
+    assert {"drag", "cruise_speed", "alignment", "spacing", "attraction", "centring"} <= names
+
+
+def test_keywords_set_fields_and_round_trip():
+    params = shoal.SchoolParams(count=12, seed=5, body_length=0.5, boundary="sphere", boundary_size=(3, 3, 3))
+    assert (params.count, params.seed, params.body_length, params.boundary) == (12, 5, 0.5, "sphere")
+    assert params.boundary_size == (3.0, 3.0, 3.0)
+    again = shoal.SchoolParams(**params.to_dict())
+    assert again == params
+    assert pickle.loads(pickle.dumps(params)) == params
+    assert "count=12" in repr(params) and "drag" not in repr(params)
+    assert params.replace(count=3).count == 3 and params.count == 12
+
+
+@pytest.mark.parametrize("row", FIELDS, ids=[r["name"] for r in FIELDS])
+def test_out_of_range_values_name_the_parameter_and_range(row):
+    name = row["name"]
+    for value in [math.nan, math.inf, -math.inf, row["min"] - 1.0, row["max"] * 2 + 1.0]:
+        with pytest.raises(ValueError, match=rf"^{name} must be in \[") as info:
+            shoal.SchoolParams(**{name: value})
+        assert "got" in str(info.value)
+
+
+@pytest.mark.parametrize("name", [r["name"] for r in FIELDS if r["type"] != "real"])
+def test_whole_number_parameters_reject_fractions_and_bools(name):
+    with pytest.raises(ValueError, match=name):
+        shoal.SchoolParams(**{name: 2.5})
+    with pytest.raises(ValueError, match=name):
+        shoal.SchoolParams(**{name: True})
+
+
+def test_count_above_documented_maximum():
+    with pytest.raises(ValueError, match=r"count must be in \[1, 1000000\]"):
+        shoal.SchoolParams(count=shoal.MAX_COUNT + 1)
+
+
+def test_setting_an_attribute_validates_and_keeps_the_old_value():
+    params = shoal.SchoolParams()
+    with pytest.raises(ValueError, match="drag"):
+        params.drag = -1.0
+    assert params.drag == 2.0
+    with pytest.raises(ValueError, match="drag must be a number"):
+        params.drag = "fast"
+
+
+def test_unknown_keyword_is_a_type_error():
+    with pytest.raises(TypeError, match="no parameter 'drgа'|no parameter"):
+        shoal.SchoolParams(drgа=1.0)
+
+
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        (dict(min_speed=5.0, cruise_speed=2.0), "min_speed"),
+        (dict(cruise_speed=12.0, max_speed=10.0), "cruise_speed"),
+        (dict(min_tail_beat_frequency=10.0, max_tail_beat_frequency=5.0), "min_tail_beat_frequency"),
+        (dict(collision_distance=3.0, perception_radius=2.0), "collision_distance"),
+        (dict(optimal_distance=3.0, perception_radius=2.0), "optimal_distance"),
+    ],
+)
+def test_inconsistent_pairs_are_rejected_when_the_school_is_made(kw, match):
+    params = shoal.SchoolParams(**kw)
+    with pytest.raises(ValueError, match=match):
+        params.validate()
+    with pytest.raises(ValueError, match=match):
+        shoal.School(params)
+
+
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        (dict(boundary="cube"), "boundary must be one of"),
+        (dict(boundary=3), "boundary"),
+        (dict(boundary_size=(1, 2)), "boundary_size must be 3 numbers"),
+        (dict(boundary_size=(1, -2, 3)), "boundary_size must be positive"),
+        (dict(boundary_center=(0, math.nan, 0)), "boundary_center must be finite"),
+        (dict(boundary_center="abc"), "boundary_center"),
+    ],
+)
+def test_bad_boundary(kw, match):
+    with pytest.raises(ValueError, match=match):
+        shoal.SchoolParams(**kw)

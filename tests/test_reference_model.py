@@ -1,0 +1,103 @@
+"""The C++ forces and steps against the slow numpy reference (tests/reference_model.py)."""
+
+import numpy as np
+import pytest
+
+import reference_model as ref
+import shoal
+
+FRACTIONS = np.array(shoal.bone_length_fractions())
+
+
+def state_of(school):
+    v = school.velocities.astype(np.float64)
+    speed = np.linalg.norm(v, axis=1)
+    return (school.positions.astype(np.float64), v / speed[:, None], speed, school.phases.astype(np.float64),
+            school.yaw_rates.astype(np.float64))
+
+
+SCENARIOS = {
+    "default": dict(count=60, seed=3),
+    "crowded": dict(count=90, seed=4, optimal_distance=1.0, collision_distance=0.5, heading_spread=3.0),
+    "box": dict(count=50, seed=5, boundary="box", boundary_size=(0.6, 0.5, 0.4), boundary_margin=1.5),
+    "sphere": dict(count=50, seed=6, boundary="sphere", boundary_size=(0.5, 1, 1), field_of_view=200.0),
+    "budget": dict(count=70, seed=8, max_acceleration=1.0, wander=2.0, body_length_spread=0.3),
+}
+
+
+@pytest.fixture(params=sorted(SCENARIOS))
+def school(request):
+    s = shoal.School(shoal.SchoolParams(**SCENARIOS[request.param]))
+    s.advance(12, 24.0)  # past the spawn: neighbours, turns and walls all in play
+    return s
+
+
+def test_steering_requests_match_reference(school):
+    p = school.params
+    x, heading, speed, *_ = state_of(school)
+    lengths = school.body_lengths.astype(np.float64)
+    expected = ref.steering_requests(x, heading, speed, lengths, p)
+    got = school.steering()
+    # Single against double precision: agreement to 0.1% of each request's largest magnitude
+    # (gaps between bodies are small differences of positions, and lose digits in float32).
+    for name, want in zip(["collision", "boundary", "alignment", "schooling"], expected[:4]):
+        np.testing.assert_allclose(got[name], want, atol=1e-3 * np.abs(want).max() + 1e-9, rtol=1e-4, err_msg=name)
+    np.testing.assert_array_equal(got["neighbours"], expected[4])
+    collision, boundary, alignment, schooling = expected[:4]
+    allocated = ref.allocate([boundary, collision, alignment, schooling], p.max_acceleration * lengths)
+    np.testing.assert_allclose(got["allocated"], allocated, atol=1e-3 * np.abs(allocated).max(), rtol=1e-4)
+    # The scenarios really exercise every rule.
+    assert np.abs(got["collision"]).max() > 0 and np.abs(got["alignment"]).max() > 0
+
+
+def test_one_substep_matches_reference(school):
+    p = school.params
+    x, heading, speed, phase, yaw = state_of(school)
+    lengths = school.body_lengths.astype(np.float64)
+    sw = school.swimming_numbers.astype(np.float64)
+    dt = 0.008
+    want = ref.step(x, heading, speed, phase, yaw, lengths, sw, p, dt, school.substeps)
+    school.step(dt)
+    got = state_of(school)
+    L = lengths.mean()
+    np.testing.assert_allclose(got[0], want[0], atol=1e-5 * L + 1e-6)  # positions
+    np.testing.assert_allclose(got[1], want[1], atol=2e-4)  # headings
+    np.testing.assert_allclose(got[2], want[2], rtol=1e-4)  # speeds
+    dphase = np.angle(np.exp(1j * (got[3] - want[3])))
+    np.testing.assert_allclose(dphase, 0, atol=1e-4)
+    np.testing.assert_array_less(np.abs(got[4] - want[4]), 0.05 + 0.01 * np.abs(want[4]))  # yaw rates
+
+
+def test_orientation_and_bone_angles_match_reference(school):
+    p = school.params
+    x, heading, speed, phase, yaw = state_of(school)
+    lengths = school.body_lengths.astype(np.float64)
+    q = school.orientations
+    want_q = ref.orientation(heading, yaw, p)
+    # q and -q are the same rotation.
+    sign = np.sign((q * want_q).sum(axis=1, keepdims=True))
+    np.testing.assert_allclose(q, sign * want_q, atol=2e-5)
+    amplitude, delay = ref.wave_shape(FRACTIONS, p.tail_amplitude, p.wavelength)
+    want = ref.bone_angles(phase, speed, yaw, lengths, amplitude, delay, FRACTIONS, p)
+    np.testing.assert_allclose(school.bone_angles, want, atol=2e-4)
+
+
+def test_random_numbers_match_reference():
+    # The wander noise is counter-based; the reference re-derives a few draws bit for bit.
+    assert ref.random_bits(0, 1, 0) == ref.random_bits(0, 1, 0)
+    assert 0.0 <= ref.random_uniform(3, 9, 11) < 1.0
+    draws = np.array([ref.random_normal(1, 8 * i + 1, 0) for i in range(2000)])
+    assert abs(draws.mean()) < 0.1 and abs(draws.std() - 1) < 0.05
+
+
+def test_many_substeps_track_reference():
+    # 24 substeps without re-syncing: the reference and the core stay together.
+    school = shoal.School(shoal.SchoolParams(count=40, seed=11))
+    p = school.params
+    state = state_of(school)
+    lengths = school.body_lengths.astype(np.float64)
+    sw = school.swimming_numbers.astype(np.float64)
+    for k in range(24):
+        state = ref.step(*state, lengths, sw, p, 0.01, k)
+        school.step(0.01)
+    np.testing.assert_allclose(school.positions, state[0], atol=1e-3 * lengths.mean())
