@@ -106,7 +106,3 @@ def core_error():
 def in_background():
     return bool(bpy.app.background)
 
-
-def temp_override(context, **kw):
-    """``context.temp_override`` (3.2+)."""
-    return context.temp_override(**kw)

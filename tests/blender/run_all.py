@@ -184,6 +184,15 @@ def main(argv=None):
             failed |= status != 0
         print("blender add-on tests, %-6s %-32s %-18s %s (%.0f s)" % (
             env, label, verdict, summary, seconds))
+    totals = {"passed": 0, "failed": 0, "skipped": 0}
+    for _, _, status, summary, _ in results:
+        for count, word in re.findall(r"(\d+) (passed|failed|skipped|errors?)", summary or ""):
+            totals["failed" if word.startswith("error") else word] += int(count)
+        if status not in (None, 0) and not re.search(r"\d+ (failed|errors?)", summary or ""):
+            totals["failed"] += 1  # a run that died before pytest could count
+        if status is None and not args.allow_missing:
+            totals["failed"] += 1
+    print("blender: %(passed)d passed, %(failed)d failed, %(skipped)d skipped" % totals)
     return 1 if failed else 0
 
 

@@ -1,7 +1,6 @@
 """What a bake makes (objects, bones, Actions, keys, bodies), that it survives save and reopen,
 that baking again replaces it, and that clearing leaves nothing behind."""
 
-import math
 
 import bpy
 import numpy as np
