@@ -85,6 +85,9 @@ def _execute_bake(self, context):
         self.report({'ERROR'}, "Shoal: %s" % exc)
         return {'CANCELLED'}
     apply_updates(scene, updates, request.body_object)
+    # Show the values used in the Adjust Last Operation panel (a redo then bakes them again).
+    for name in properties.PARAM_NAMES + ("warmup", "school_name", "body"):
+        setattr(self, name, updates[name])
     self.report({'INFO'}, "Shoal: baked %d fish x %d frames into '%s' (%d keys, %.2f s)" % (
         summary["fish"], summary["frames"], summary["collection"], summary["keys"],
         summary["seconds"]))
