@@ -318,7 +318,10 @@ run_env() {
     local env=$1; shift
     require_env "$env"
     case $env in
-        debian) exec blender -b --factory-startup --python-exit-code 1 "$@" ;;
+        # Debian's Blender takes its Python from the first python3.11 on PATH: started from a
+        # pyenv or venv it would lose the system's numpy. Give it the system's PATH.
+        debian) exec env -u PYTHONHOME -u PYTHONPATH -u VIRTUAL_ENV -u PYENV_VERSION -u PYENV_DIR \
+                    PATH="$SYS_PATH" blender -b --factory-startup --python-exit-code 1 "$@" ;;
         bpy) exec "$VENV/bin/python" "$@" ;;
         sid) sid_exec repo "$PWD" blender -b --factory-startup --python-exit-code 1 "$@" ;;
     esac
@@ -329,7 +332,7 @@ VERSION_PY='import sys, bpy; print("SHOAL_ENV_VERSION", bpy.app.version_string, 
 env_versions() {  # prints "BLENDER_VERSION PYTHON_VERSION" of $1
     local out
     case $1 in
-        debian) out=$(blender -b --factory-startup --python-exit-code 1 --python-expr "$VERSION_PY" 2>&1) ;;
+        debian) out=$(env -u PYTHONHOME -u PYTHONPATH PATH="$SYS_PATH" blender -b --factory-startup --python-exit-code 1 --python-expr "$VERSION_PY" 2>&1) ;;
         bpy) out=$("$VENV/bin/python" -c "$VERSION_PY" 2>&1) ;;
         sid) out=$(sid_exec sys / blender -b --factory-startup --python-exit-code 1 --python-expr "$VERSION_PY" 2>&1) ;;
     esac || true
