@@ -40,9 +40,9 @@ CACHE=${SHOAL_CACHE:-/var/cache/shoal}
 VENV=$CACHE/bpy-venv
 CHROOT=$CACHE/sid-chroot
 BPY_VERSION=${SHOAL_BPY_VERSION:-5.0.1}
-BPY_REQS=("bpy==$BPY_VERSION" "numpy<2" "pytest")
+BPY_REQS=("bpy==$BPY_VERSION" "numpy<2" "pytest" "matplotlib")
 SID_MIRROR=${SHOAL_SID_MIRROR:-http://deb.debian.org/debian}
-SID_PACKAGES=(blender python3-dev python3-numpy python3-pytest pybind11-dev python3-pybind11
+SID_PACKAGES=(blender python3-dev python3-numpy python3-pytest python3-matplotlib python3-cattrs pybind11-dev python3-pybind11
               cmake g++ make libglm-dev ninja-build)
 APT_NOVALID=(-o Acquire::Check-Valid-Until=false)
 ENVS=(debian bpy sid)
@@ -102,15 +102,21 @@ apt_install_host() {  # apt-get update only when needed: no lists, or the instal
 # debian: bookworm's blender
 setup_debian() {
     local t0; t0=$(now)
-    if command -v blender >/dev/null 2>&1; then
-        log "debian: blender already installed ($(command -v blender)), skipping"
+    # Blender, and what the add-on and its tests import inside it: Debian's blender package
+    # does not pull in numpy.
+    local want=(blender python3-numpy python3-pytest python3-matplotlib) missing=() p
+    for p in "${want[@]}"; do
+        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing+=("$p")
+    done
+    if [[ ${#missing[@]} -eq 0 ]]; then
+        log "debian: blender, numpy, pytest and matplotlib already installed, skipping"
     else
-        log "debian: installing Debian's blender package"
-        # With its recommended packages, as a user would install it.
+        log "debian: installing ${missing[*]}"
+        # With their recommended packages, as a user would install them.
         if ! apt_lists_present; then run_v apt-get update -q; fi
-        if ! run_v apt-get install -y -q blender; then
+        if ! run_v apt-get install -y -q "${missing[@]}"; then
             run_v apt-get update -q
-            run_v apt-get install -y -q blender
+            run_v apt-get install -y -q "${missing[@]}"
         fi
     fi
     log "debian: done in $(elapsed "$t0") s"
