@@ -24,8 +24,10 @@ add_library(shoal_core STATIC
   cpp/school.cpp
   cpp/spatial_hash.cpp
   cpp/steering.cpp
+  cpp/surroundings.cpp
   cpp/swim_wave.cpp
   cpp/thread_pool.cpp
+  cpp/triangle_mesh.cpp
 )
 target_include_directories(shoal_core PUBLIC cpp)
 target_link_libraries(shoal_core PUBLIC glm::glm)

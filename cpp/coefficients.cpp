@@ -40,6 +40,14 @@ Coefficients make_coefficients(const SchoolParams& p) {
   }
   c.boundary_strength = float(p.boundary_strength);
   c.boundary_margin = float(p.boundary_margin);
+  c.obstacle_lookahead = float(p.obstacle_lookahead);
+  c.predator_reaction_distance = float(p.predator_reaction_distance);
+  c.burst_speed = float(p.burst_speed);
+  c.flee_rate = float(p.flee_rate);
+  c.min_approach = float(p.min_approach);
+  c.goal_strength = float(p.goal_strength);
+  c.goal_lookahead = float(p.goal_lookahead);
+  c.goal_radius = float(p.goal_radius);
   return c;
 }
 

@@ -37,6 +37,14 @@ struct Coefficients {
   float boundary_size[3];     // m
   float boundary_strength;    // 1/s^2
   float boundary_margin;      // L
+  float obstacle_lookahead;   // s
+  float predator_reaction_distance;  // L
+  float burst_speed;          // L/s
+  float flee_rate;            // 1/s
+  float min_approach;         // L
+  float goal_strength;        // 1/s
+  float goal_lookahead;       // L
+  float goal_radius;          // L
 };
 
 Coefficients make_coefficients(const SchoolParams& p);

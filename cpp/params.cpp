@@ -32,6 +32,7 @@ void validate_boundary(const SchoolParams& p) {
   const int shape = static_cast<int>(p.boundary);
   if (shape < 0 || shape > 2) fail("boundary must be none, box or sphere, got " + format_value(shape));
   for (int a = 0; a < 3; ++a) {
+    require_finite("spawn_center", p.spawn_center[a]);
     require_finite("boundary_center", p.boundary_center[a]);
     require_finite("boundary_size", p.boundary_size[a]);
     if (p.boundary_size[a] <= 0.0) {
@@ -112,6 +113,8 @@ void validate(const SchoolParams& p) {
   require_order("collision_distance", p.collision_distance, "perception_radius",
                 p.perception_radius);
   require_order("optimal_distance", p.optimal_distance, "perception_radius", p.perception_radius);
+  require_order("cruise_speed", p.cruise_speed, "burst_speed", p.burst_speed);
+  require_order("burst_speed", p.burst_speed, "max_speed", p.max_speed);
   validate_boundary(p);
 }
 

@@ -79,8 +79,23 @@ enum class BoundaryShape : int { kNone = 0, kBox = 1, kSphere = 2 };
     "radius of the sphere the fish start in; 0 = sized for the optimal distance")                \
   X(heading_spread, REAL, 0.25, 0.0, 3.15, "rad",                                                 \
     "initial headings lie within this angle of +X (pi = every direction)")                       \
-  X(boundary_strength, REAL, 40.0, 0.0, 1e4, "1/s^2", "push back from the container's walls")    \
-  X(boundary_margin, REAL, 2.0, 0.0, 100.0, "L", "distance from a wall where the push starts")   \
+  X(boundary_strength, REAL, 40.0, 0.0, 1e4, "1/s^2",                                           \
+    "push back from walls, obstacles and the tank")                                              \
+  X(boundary_margin, REAL, 2.0, 0.0, 100.0, "L",                                                 \
+    "distance from a wall or obstacle where the push starts")                                    \
+  X(obstacle_lookahead, REAL, 1.0, 0.0, 10.0, "s",                                               \
+    "fish steer round what they would reach within this time")                                   \
+  X(predator_reaction_distance, REAL, 4.0, 0.0, 100.0, "L",                                      \
+    "distance from a predator's surface at which fish start to flee")                            \
+  X(burst_speed, REAL, 8.0, 0.1, 25.0, "L/s",                                                    \
+    "speed a startled fish heads for (Videler & Wardle: about 10 L/s)")                          \
+  X(flee_rate, REAL, 8.0, 0.0, 100.0, "1/s", "how hard a fish turns toward its escape heading")  \
+  X(min_approach, REAL, 1.0, 0.0, 100.0, "L",                                                    \
+    "no fish comes closer than this to a predator's surface")                                    \
+  X(goal_strength, REAL, 0.4, 0.0, 100.0, "1/s",                                                 \
+    "weak turn toward the goal (below schooling in priority)")                                   \
+  X(goal_lookahead, REAL, 4.0, 0.0, 1000.0, "L", "how far ahead along a goal path the school aims") \
+  X(goal_radius, REAL, 3.0, 0.0, 1000.0, "L", "the school has arrived within this distance")      \
   X(max_substep, REAL, 0.01, 1e-4, 0.1, "s", "longest integration step; longer steps are split")
 
 struct SchoolParams {
@@ -100,6 +115,8 @@ struct SchoolParams {
   double boundary_center[3] = {0.0, 0.0, 0.0};
   /// Box half-extents, m; for a sphere only [0] is used, as its radius.
   double boundary_size[3] = {10.0, 10.0, 10.0};
+  /// Point the school spawns around, m.
+  double spawn_center[3] = {0.0, 0.0, 0.0};
 };
 
 /// Description of one scalar parameter, for bindings and UIs.

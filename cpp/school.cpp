@@ -35,12 +35,28 @@ const SchoolParams& validated(const SchoolParams& params) {
 }
 }  // namespace
 
-School::School(const SchoolParams& params, int threads)
+School::School(const SchoolParams& params, int threads, std::shared_ptr<const TriangleMesh> obstacles,
+               std::shared_ptr<const TriangleMesh> container)
     : params_(validated(params)),
       c_(make_coefficients(params)),
       wave_(make_wave_shape(params.tail_amplitude, params.wavelength)),
       pool_(std::make_unique<ThreadPool>(threads)) {
+  surroundings_.obstacles = std::move(obstacles);
+  surroundings_.container = std::move(container);
   spawn();
+}
+
+bool School::spawn_site_clear(const glm::vec3& p) const {
+  // Half a body length of clearance from every surface, outside obstacles, inside the tank.
+  const float clearance = 0.5f * float(params_.body_length);
+  glm::vec3 point, normal;
+  if (const TriangleMesh* m = surroundings_.obstacles.get()) {
+    if (m->closest_point(p, clearance, &point, &normal) || m->contains(p)) return false;
+  }
+  if (const TriangleMesh* m = surroundings_.container.get()) {
+    if (m->closest_point(p, clearance, &point, &normal) || !m->contains(p)) return false;
+  }
+  return true;
 }
 
 void School::spawn() {
@@ -66,7 +82,10 @@ void School::spawn() {
   // clear of each other's bodies. A caller's spawn_radius instead scatters them uniformly.
   const double across = params_.optimal_distance * mean_length_;
   const double along = std::max(params_.optimal_distance, 1.4) * mean_length_;
-  const int half = int(std::ceil(std::cbrt(3.0 * n / (4.0 * kPi)))) + 2;
+  // With meshes about, some sites are blocked: the lattice is made larger until enough are
+  // clear (up to 64 times the volume; after that the remaining fish take blocked sites).
+  const bool meshes = surroundings_.obstacles || surroundings_.container;
+  const int half = int(std::ceil(std::cbrt((meshes ? 64.0 : 3.0) * n / (4.0 * kPi)))) + 2;
   struct Site { long long r2; int index; int i, j, k; };
   std::vector<Site> sites;
   sites.reserve(std::size_t(2 * half + 1) * (2 * half + 1) * (2 * half + 1));
@@ -77,9 +96,16 @@ void School::spawn() {
   std::sort(sites.begin(), sites.end(), [](const Site& a, const Site& b) {
     return a.r2 != b.r2 ? a.r2 < b.r2 : a.index < b.index;
   });
-  glm::dvec3 centre(0.0);
-  if (params_.boundary != BoundaryShape::kNone) {
-    centre = glm::dvec3(params_.boundary_center[0], params_.boundary_center[1], params_.boundary_center[2]);
+  const glm::dvec3 centre(params_.spawn_center[0], params_.spawn_center[1], params_.spawn_center[2]);
+  if (meshes) {
+    std::vector<Site> clear;
+    clear.reserve(n);
+    for (const Site& site : sites) {
+      const glm::vec3 p(centre + glm::dvec3(site.i * along, site.j * across, site.k * across));
+      if (int(clear.size()) < n && spawn_site_clear(p)) clear.push_back(site);
+    }
+    for (std::size_t k = 0; int(clear.size()) < n && k < sites.size(); ++k) clear.push_back(sites[k]);
+    sites.swap(clear);
   }
 
   const double cos_spread = std::cos(std::min(params_.heading_spread, kPi));
@@ -151,9 +177,24 @@ SchoolExtent School::extent() const {
   return e;
 }
 
+SteeringRequests School::requests_for(int s, const SchoolExtent& school, const Surroundings& around) const {
+  const int i = grid_.order()[s];
+  const Kinematics& now = state_[i];
+  const FishTraits& fish = traits_[i];
+  const float cruise = c_.cruise_speed * fish.length;
+  const SelfView self{s, now.position, now.heading, fish.length, cruise, now.speed};
+  SteeringRequests requests = steer(self, snapshot_, grid_, school, c_);
+  const FishView view{now.position, now.heading, now.speed, fish.length, cruise};
+  requests.boundary = turn_instead_of_brake(requests.boundary + mesh_push(view, around, c_), now.heading);
+  requests.flee = flee(view, around, c_);
+  requests.goal = seek_goal(view, around, c_);
+  return requests;
+}
+
 void School::substep(float dt) {
   rebuild_grid(c_.perception_radius * max_length_);
   const SchoolExtent school = extent();
+  surroundings_.goal_direction = goal_direction(goal_, school.centre, mean_length_, c_);
   const float smoothing = c_.turn_smoothing > 0.0f ? 1.0f - std::exp(-dt / c_.turn_smoothing) : 1.0f;
   const std::uint64_t seed = params_.seed;
   const std::uint64_t counter = 4 * substep_;
@@ -164,15 +205,16 @@ void School::substep(float dt) {
       const int i = order[s];
       const Kinematics& now = state_[i];
       const FishTraits& fish = traits_[i];
-      const SelfView self{s, now.position, now.heading, fish.length, c_.cruise_speed * fish.length, now.speed};
-      const SteeringRequests requests = steer(self, snapshot_, grid_, school, c_);
-      const glm::vec3 steering = allocate(requests, c_.max_acceleration * fish.length);
+      const glm::vec3 steering = allocate(requests_for(s, school, surroundings_), c_.max_acceleration * fish.length);
       const float noise_left = wander ? float(random_normal(seed, wander_stream(i), counter)) : 0.0f;
       const float noise_up = wander ? float(random_normal(seed, wander_stream(i), counter + 2)) : 0.0f;
-      next_[i] = integrate(now, fish, steering, noise_left, noise_up, dt, smoothing, c_);
+      Kinematics next = integrate(now, fish, steering, noise_left, noise_up, dt, smoothing, c_);
+      constrain_move(now.position, &next.position, &next.heading, fish.length, surroundings_, c_);
+      next_[i] = next;
     }
   });
   std::swap(state_, next_);
+  for (Predator& p : surroundings_.predators) p.position += dt * p.velocity;
   ++substep_;
 }
 
@@ -278,14 +320,15 @@ void School::set_phases(const float* phases) {
 SteeringBreakdown School::steering() const {
   rebuild_grid(c_.perception_radius * max_length_);
   const SchoolExtent school = extent();
+  Surroundings around = surroundings_;
+  around.goal_direction = goal_direction(goal_, school.centre, mean_length_, c_);
   SteeringBreakdown out;
   out.requests.resize(count());
   out.allocated.resize(count());
   const std::vector<int>& order = grid_.order();
   for (int s = 0; s < count(); ++s) {
     const int i = order[s];
-    const SelfView self{s, state_[i].position, state_[i].heading, traits_[i].length, c_.cruise_speed * traits_[i].length, state_[i].speed};
-    out.requests[i] = steer(self, snapshot_, grid_, school, c_);
+    out.requests[i] = requests_for(s, school, around);
     out.allocated[i] = allocate(out.requests[i], c_.max_acceleration * traits_[i].length);
   }
   return out;

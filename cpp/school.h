@@ -10,6 +10,7 @@
 #include "params.h"
 #include "spatial_hash.h"
 #include "steering.h"
+#include "surroundings.h"
 #include "swim_wave.h"
 #include "thread_pool.h"
 
@@ -25,7 +26,10 @@ class School {
  public:
   /// Validates `params` (std::invalid_argument naming the parameter) and spawns the school.
   /// threads <= 0: one per hardware thread. The trajectory does not depend on it.
-  explicit School(const SchoolParams& params, int threads = 0);
+  /// Fish spawn outside `obstacles` and inside `container` (either may be null).
+  explicit School(const SchoolParams& params, int threads = 0,
+                  std::shared_ptr<const TriangleMesh> obstacles = nullptr,
+                  std::shared_ptr<const TriangleMesh> container = nullptr);
 
   /// Advances by dt seconds (finite, > 0, at most 60), split into substeps of at most
   /// max_substep.
@@ -57,6 +61,15 @@ class School {
   /// Replaces the tail-beat phases (rad, any finite value; wrapped to [0, 2 pi)).
   void set_phases(const float* phases_rad);
 
+  /// Obstacles the fish stay outside of, and a closed mesh they stay inside (null: none).
+  void set_obstacles(std::shared_ptr<const TriangleMesh> mesh) { surroundings_.obstacles = std::move(mesh); }
+  void set_container(std::shared_ptr<const TriangleMesh> mesh) { surroundings_.container = std::move(mesh); }
+  /// The predators now; between calls each moves on at its velocity.
+  void set_predators(std::vector<Predator> predators) { surroundings_.predators = std::move(predators); }
+  /// The school's target point or path (no points: none).
+  void set_goal(Goal goal) { goal_ = std::move(goal); }
+  const Surroundings& surroundings() const { return surroundings_; }
+
   /// The steering each fish would ask for and get in the current state.
   SteeringBreakdown steering() const;
 
@@ -69,6 +82,8 @@ class School {
 
  private:
   void spawn();
+  bool spawn_site_clear(const glm::vec3& p) const;
+  SteeringRequests requests_for(int sorted_index, const SchoolExtent& school, const Surroundings& around) const;
   void substep(float dt);
   void rebuild_grid(float cell_size) const;
   SchoolExtent extent() const;
@@ -86,6 +101,8 @@ class School {
   mutable SpatialHash grid_;
   mutable Snapshot snapshot_;
   mutable std::vector<float> grid_positions_;
+  Surroundings surroundings_;
+  Goal goal_;
   std::unique_ptr<ThreadPool> pool_;
 };
 

@@ -127,11 +127,7 @@ void sense_range(const SelfView& self, const Snapshot& s, int begin, int end, co
 
 // The inward push is a spring that starts boundary_margin from the wall and grows linearly
 // with the depth the fish has gone into that margin (and beyond the wall, if it got there).
-// A push straight against the heading would only slow a fish down, never turn it, and it would
-// creep into the wall at its minimum speed; so the part of the push that opposes the heading is
-// also applied across the heading, toward the side the wall's normal leans to (Reynolds'
-// containment: steer along the wall, not just brake).
-glm::vec3 boundary_push(const glm::vec3& position, const glm::vec3& heading, float length, const Coefficients& c) {
+glm::vec3 boundary_push(const glm::vec3& position, float length, const Coefficients& c) {
   const float margin = c.boundary_margin * length;
   const float k = c.boundary_strength;
   glm::vec3 push(0.0f);
@@ -148,14 +144,6 @@ glm::vec3 boundary_push(const glm::vec3& position, const glm::vec3& heading, flo
     const float rho = glm::length(out);
     const float clearance = c.boundary_size[0] - rho;
     if (clearance < margin && rho > 0.0f) push -= (k * (margin - clearance) / rho) * out;
-  }
-  const float against = -glm::dot(push, heading);
-  if (against > 0.0f) {
-    glm::vec3 across = push + against * heading;  // the push without its along-heading part
-    const float n = glm::length(across);
-    // Head-on: turn left (any side will do, but always the same one, for determinism).
-    across = n > 1e-6f * against ? across / n : glm::normalize(glm::vec3(-heading.y, heading.x, 0.0f) + glm::vec3(0.0f, 0.0f, 1e-3f));
-    push += against * across;
   }
   return push;
 }
@@ -180,7 +168,7 @@ SteeringRequests steer(const SelfView& self, const Snapshot& snapshot, const Spa
   out.collision = (c.avoidance * self.length) * senses.personal_space;
   if (nearest_repels) out.collision += nearest_spring;
 
-  out.boundary = boundary_push(self.position, self.heading, self.length, c);
+  out.boundary = boundary_push(self.position, self.length, c);
 
   // beta d: d is the change of heading from the body axis to the best heading (the visible
   // neighbours' mean), scaled to a velocity by the fish's cruise speed.
@@ -202,8 +190,8 @@ SteeringRequests steer(const SelfView& self, const Snapshot& snapshot, const Spa
 }
 
 glm::vec3 allocate(const SteeringRequests& requests, float budget) {
-  const glm::vec3* ordered[4] = {&requests.boundary, &requests.collision, &requests.alignment,
-                                 &requests.schooling};
+  const glm::vec3* ordered[6] = {&requests.boundary,  &requests.flee,      &requests.collision,
+                                 &requests.alignment, &requests.schooling, &requests.goal};
   glm::vec3 total(0.0f);
   float left = budget;
   for (const glm::vec3* request : ordered) {

@@ -4,16 +4,19 @@
 //   x'' = -gamma x' + alpha n + beta d + a1 f(r_nearest) + sum_j a2 f(r_j) + g,
 // is split in two. Drag (-gamma x') and propulsion (alpha n, along the body axis) are
 // locomotion: they set the speed and are always applied (motion.h). The other terms steer, and
-// they are grouped into Reynolds' three rules, each an acceleration request, after the walls:
-//   1. the container's walls (a wall is harder than a neighbour: it comes first, as obstacle
-//      avoidance does in Reynolds 1999);
-//   2. collision avoidance: push apart two bodies whose axes come within collision_distance
+// they are grouped into Reynolds' three rules, each an acceleration request, between the
+// surroundings' requests (surroundings.h):
+//   1. walls, obstacles and the tank (a wall is harder than a neighbour: it comes first, as
+//      obstacle avoidance does in Reynolds 1999);
+//   2. fleeing predators;
+//   3. collision avoidance: push apart two bodies whose axes come within collision_distance
 //      (bodies are rods, so the gap is measured between the axes), and the nearest-neighbour
 //      spring a1 f(r_nearest) while it repels (closer than the optimal distance);
-//   3. velocity matching: the head-axis term beta d, turning toward the best heading;
-//   4. flock centring: the nearest-neighbour spring while it attracts, the schooling term
+//   4. velocity matching: the head-axis term beta d, turning toward the best heading;
+//   5. flock centring: the nearest-neighbour spring while it attracts, the schooling term
 //      a2 f averaged over the visible neighbours (an average, not the seed's plain sum, so that
-//      the school's stiffness does not grow with its density), and the centring force g.
+//      the school's stiffness does not grow with its density), and the centring force g;
+//   6. the goal, weakest of all.
 // Reynolds' prioritised allocation then takes the requests in that order, each whole while the
 // acceleration budget lasts, the first that does not fit scaled to what is left, the rest
 // dropped: when a collision threatens, schooling waits.
@@ -41,12 +44,15 @@ struct Snapshot {
   void resize(int n);
 };
 
-/// The steering requests of one fish (m/s^2); allocate() takes them boundary first.
+/// The steering requests of one fish (m/s^2); allocate() takes them in the order boundary,
+/// flee, collision, alignment, schooling, goal.
 struct SteeringRequests {
   glm::vec3 collision{0.0f};
-  glm::vec3 boundary{0.0f};
+  glm::vec3 boundary{0.0f};   // walls, obstacles, the tank (surroundings.h)
+  glm::vec3 flee{0.0f};       // predators (surroundings.h)
   glm::vec3 alignment{0.0f};
   glm::vec3 schooling{0.0f};
+  glm::vec3 goal{0.0f};       // weakest: it never breaks the school apart (surroundings.h)
   int neighbours = 0;  // fish within perception range, all directions
 };
 
@@ -73,7 +79,7 @@ SteeringRequests steer(const SelfView& self, const Snapshot& snapshot, const Spa
 /// Reynolds' prioritised allocation of the requests within `budget` (m/s^2).
 glm::vec3 allocate(const SteeringRequests& requests, float budget);
 
-/// Push back from the container's walls (m/s^2) for a fish of the given heading and length (m).
-glm::vec3 boundary_push(const glm::vec3& position, const glm::vec3& heading, float length, const Coefficients& c);
+/// Push back from the box or sphere container's walls (m/s^2) for a fish of the given length (m).
+glm::vec3 boundary_push(const glm::vec3& position, float length, const Coefficients& c);
 
 }  // namespace shoal

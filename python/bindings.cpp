@@ -16,6 +16,10 @@
 #include "params.h"
 #include "school.h"
 #include "swim_wave.h"
+#include "triangle_mesh.h"
+
+#include <memory>
+#include <type_traits>
 
 namespace py = pybind11;
 using shoal::BoundaryShape;
@@ -55,6 +59,115 @@ FloatArray checked_array(const char* name, const py::handle& value, const std::v
 }
 
 FloatArray new_array(const std::vector<py::ssize_t>& shape) { return FloatArray(shape); }
+
+// Checks a (rows, columns) array of dtype T, any number of rows; returns it typed.
+template <class T>
+py::array_t<T, py::array::c_style> checked_rows(const char* name, const py::handle& value, py::ssize_t columns) {
+  const char* dtype = std::is_same<T, float>::value ? "float32" : "int32";
+  if (!py::isinstance<py::array>(value)) {
+    throw py::value_error(std::string(name) + " must be a numpy array of shape (N, " + std::to_string(columns) +
+                          ") and dtype " + dtype + ", got " + std::string(py::str(py::type::of(value).attr("__name__"))));
+  }
+  const py::array array = py::reinterpret_borrow<py::array>(value);
+  std::vector<py::ssize_t> got(array.shape(), array.shape() + array.ndim());
+  if (got.size() != 2 || got[1] != columns) {
+    throw py::value_error(std::string(name) + " must have shape (N, " + std::to_string(columns) + "), got " + shape_text(got));
+  }
+  if (!array.dtype().is(py::dtype::of<T>())) {
+    throw py::value_error(std::string(name) + " must have dtype " + dtype + ", got " + std::string(py::str(array.dtype())));
+  }
+  if (!(array.flags() & py::array::c_style)) throw py::value_error(std::string(name) + " must be C-contiguous");
+  return py::reinterpret_borrow<py::array_t<T, py::array::c_style>>(array);
+}
+
+using Mesh = shoal::TriangleMesh;
+using MeshPtr = std::shared_ptr<const Mesh>;
+
+MeshPtr mesh_or_null(const py::object& value, const char* name) {
+  if (value.is_none()) return nullptr;
+  if (!py::isinstance<Mesh>(value)) {
+    throw py::type_error(std::string(name) + " must be a shoal.Obstacles mesh or None, got " +
+                         std::string(py::str(py::type::of(value).attr("__name__"))));
+  }
+  return value.cast<std::shared_ptr<Mesh>>();
+}
+
+std::vector<shoal::Predator> predators_from(const py::object& positions, const py::object& velocities, const py::object& radii) {
+  const auto p = checked_rows<float>("predator positions", positions, 3);
+  const auto v = checked_rows<float>("predator velocities", velocities, 3);
+  const FloatArray r = checked_array("predator radii", radii, {p.shape(0)});
+  if (v.shape(0) != p.shape(0)) {
+    throw py::value_error("predator velocities must have shape " + shape_text({p.shape(0), 3}) + ", got " +
+                          shape_text({v.shape(0), 3}));
+  }
+  std::vector<shoal::Predator> out(p.shape(0));
+  for (py::ssize_t k = 0; k < p.shape(0); ++k) {
+    for (int a = 0; a < 3; ++a) {
+      out[k].position[a] = p.at(k, a);
+      out[k].velocity[a] = v.at(k, a);
+    }
+    out[k].radius = r.at(k);
+    if (!(std::isfinite(out[k].position.x + out[k].position.y + out[k].position.z) &&
+          std::isfinite(out[k].velocity.x + out[k].velocity.y + out[k].velocity.z))) {
+      throw py::value_error("predator " + std::to_string(k) + " has a non-finite position or velocity");
+    }
+    if (!(out[k].radius >= 0.0f && std::isfinite(out[k].radius))) {
+      throw py::value_error("predator radii must be finite and >= 0 (m), got " + std::to_string(out[k].radius));
+    }
+  }
+  return out;
+}
+
+shoal::Goal goal_from(const py::object& points, bool loop) {
+  shoal::Goal goal;
+  goal.loop = loop;
+  if (points.is_none()) return goal;
+  const auto p = checked_rows<float>("goal points", points, 3);
+  for (py::ssize_t k = 0; k < p.shape(0); ++k) {
+    const glm::vec3 q(p.at(k, 0), p.at(k, 1), p.at(k, 2));
+    if (!std::isfinite(q.x + q.y + q.z)) throw py::value_error("goal points must be finite (point " + std::to_string(k) + ")");
+    goal.points.push_back(q);
+  }
+  return goal;
+}
+
+void bind_mesh(py::module_& m) {
+  py::class_<Mesh, std::shared_ptr<Mesh>> cls(m, "Obstacles", R"doc(
+A static triangle mesh in world space (metres), with a bounding-volume hierarchy: obstacles the
+fish steer round and never cross, or, passed as a container, a closed tank they stay inside.)doc");
+  cls.def(py::init([](const py::object& vertices, const py::object& triangles) {
+            const auto v = checked_rows<float>("vertices", vertices, 3);
+            const auto t = checked_rows<std::int32_t>("triangles", triangles, 3);
+            if (t.shape(0) == 0) throw py::value_error("triangles must hold at least one triangle, got shape (0, 3)");
+            auto mesh = std::make_shared<Mesh>(v.data(), int(v.shape(0)), t.data(), int(t.shape(0)));
+            if (mesh->empty()) throw py::value_error("every triangle is degenerate (zero area)");
+            return mesh;
+          }),
+          py::arg("vertices"), py::arg("triangles"),
+          "vertices (V, 3) float32 [m]; triangles (T, 3) int32 vertex indices.");
+  cls.def_property_readonly("triangle_count", &Mesh::triangle_count, "triangles kept (degenerate ones dropped)");
+  cls.def_property_readonly("bounds", [](const Mesh& mesh) {
+    const glm::vec3 lo = mesh.bounds_min(), hi = mesh.bounds_max();
+    return py::make_tuple(py::make_tuple(lo.x, lo.y, lo.z), py::make_tuple(hi.x, hi.y, hi.z));
+  }, "((xmin, ymin, zmin), (xmax, ymax, zmax)) [m]");
+  cls.def("contains", [](const Mesh& mesh, double x, double y, double z) { return mesh.contains(glm::vec3(x, y, z)); },
+          py::arg("x"), py::arg("y"), py::arg("z"), "Whether the point lies inside (for closed meshes).");
+  cls.def("first_hit", [](const Mesh& mesh, const py::object& a, const py::object& b) -> py::object {
+    const FloatArray pa = checked_array("a", a, {3}), pb = checked_array("b", b, {3});
+    float t = 0.0f;
+    glm::vec3 n;
+    if (!mesh.first_hit(glm::vec3(pa.at(0), pa.at(1), pa.at(2)), glm::vec3(pb.at(0), pb.at(1), pb.at(2)), &t, &n)) return py::none();
+    return py::float_(t);
+  }, py::arg("a"), py::arg("b"), "Fraction along the segment a -> b ((3,) float32) of its first crossing, or None.");
+  cls.def("closest_point", [](const Mesh& mesh, const py::object& p, double max_distance) -> py::object {
+    const FloatArray pp = checked_array("p", p, {3});
+    glm::vec3 q, n;
+    if (!mesh.closest_point(glm::vec3(pp.at(0), pp.at(1), pp.at(2)), float(max_distance), &q, &n)) return py::none();
+    FloatArray out({py::ssize_t(3)});
+    for (int a = 0; a < 3; ++a) out.mutable_at(a) = q[a];
+    return out;
+  }, py::arg("p"), py::arg("max_distance"), "Closest point of the mesh within max_distance [m] of p, or None.");
+}
 
 // --- SchoolParams -----------------------------------------------------------------------
 
@@ -113,6 +226,7 @@ void set_field(SchoolParams& p, const std::string& name, const py::handle& value
   }
   if (name == "boundary_center") return set_vector("boundary_center", p.boundary_center, value);
   if (name == "boundary_size") return set_vector("boundary_size", p.boundary_size, value);
+  if (name == "spawn_center") return set_vector("spawn_center", p.spawn_center, value);
   for (const shoal::ParamInfo& info : shoal::param_table()) {
     if (name == info.name) {
       shoal::set_param(&p, name, scalar_from_python(info, value));
@@ -135,6 +249,7 @@ py::dict params_to_dict(const SchoolParams& p) {
   d["boundary"] = boundary_name(p.boundary);
   d["boundary_center"] = py::make_tuple(p.boundary_center[0], p.boundary_center[1], p.boundary_center[2]);
   d["boundary_size"] = py::make_tuple(p.boundary_size[0], p.boundary_size[1], p.boundary_size[2]);
+  d["spawn_center"] = py::make_tuple(p.spawn_center[0], p.spawn_center[1], p.spawn_center[2]);
   return d;
 }
 
@@ -186,6 +301,9 @@ infinite values raise ValueError naming the parameter and its allowed range.)doc
       "boundary_size", [](const SchoolParams& p) { return py::make_tuple(p.boundary_size[0], p.boundary_size[1], p.boundary_size[2]); },
       [](SchoolParams& p, const py::object& v) { set_field(p, "boundary_size", v); },
       "box half-extents, or the sphere's radius as the first number [m]");
+  cls.def_property(
+      "spawn_center", [](const SchoolParams& p) { return py::make_tuple(p.spawn_center[0], p.spawn_center[1], p.spawn_center[2]); },
+      [](SchoolParams& p, const py::object& v) { set_field(p, "spawn_center", v); }, "point the school spawns around [m]");
   cls.def_static("fields", &field_table, "Each scalar parameter: name, type, default, min, max, unit, doc.");
   cls.def("to_dict", &params_to_dict, "Every parameter by name.");
   cls.def("validate", [](const SchoolParams& p) { shoal::validate(p); },
@@ -239,7 +357,7 @@ py::dict steering_dict(const School& s) {
   const shoal::SteeringBreakdown b = s.steering();
   const py::ssize_t n = s.count();
   FloatArray collision({n, py::ssize_t(3)}), boundary({n, py::ssize_t(3)}), alignment({n, py::ssize_t(3)}),
-      schooling({n, py::ssize_t(3)}), allocated({n, py::ssize_t(3)});
+      schooling({n, py::ssize_t(3)}), allocated({n, py::ssize_t(3)}), flee({n, py::ssize_t(3)}), goal({n, py::ssize_t(3)});
   py::array_t<int> neighbours(n);
   for (py::ssize_t i = 0; i < n; ++i) {
     for (int a = 0; a < 3; ++a) {
@@ -247,6 +365,8 @@ py::dict steering_dict(const School& s) {
       boundary.mutable_at(i, a) = b.requests[i].boundary[a];
       alignment.mutable_at(i, a) = b.requests[i].alignment[a];
       schooling.mutable_at(i, a) = b.requests[i].schooling[a];
+      flee.mutable_at(i, a) = b.requests[i].flee[a];
+      goal.mutable_at(i, a) = b.requests[i].goal[a];
       allocated.mutable_at(i, a) = b.allocated[i][a];
     }
     neighbours.mutable_at(i) = b.requests[i].neighbours;
@@ -256,6 +376,8 @@ py::dict steering_dict(const School& s) {
   d["boundary"] = boundary;
   d["alignment"] = alignment;
   d["schooling"] = schooling;
+  d["flee"] = flee;
+  d["goal"] = goal;
   d["allocated"] = allocated;
   d["neighbours"] = neighbours;
   return d;
@@ -263,24 +385,54 @@ py::dict steering_dict(const School& s) {
 
 // Runs `frames` frames at `fps` after `warmup` seconds, recording every frame's state into
 // arrays with a leading frame axis. Frame 0 is the state after the warm-up.
-py::dict simulate(const SchoolParams& params, int frames, double fps, double warmup, int threads) {
+py::dict simulate(const SchoolParams& params, int frames, double fps, double warmup, int threads,
+                  const py::object& obstacles, const py::object& container, const py::object& predator_paths,
+                  const py::object& predator_radii, const py::object& goal_points, bool goal_loop) {
   if (frames < 1) throw py::value_error("frames must be at least 1, got " + std::to_string(frames));
   if (!(fps > 0.0 && fps <= 1000.0)) throw py::value_error("fps must be in (0, 1000], got " + std::to_string(fps));
   if (!(warmup >= 0.0 && warmup <= 3600.0)) throw py::value_error("warmup must be in [0, 3600] s, got " + std::to_string(warmup));
-  School school(params, threads);
+  // Predator paths: (P, frames, 3) float32, a position per recorded frame.
+  const py::ssize_t predators = predator_paths.is_none() ? 0 : py::reinterpret_borrow<py::array>(predator_paths).shape(0);
+  FloatArray paths = predators ? checked_array("predator paths", predator_paths, {predators, py::ssize_t(frames), 3}) : FloatArray();
+  FloatArray radii = predators ? checked_array("predator radii", predator_radii, {predators}) : FloatArray();
+  const shoal::Goal goal = goal_from(goal_points, goal_loop);
+  School school(params, threads, mesh_or_null(obstacles, "obstacles"), mesh_or_null(container, "container"));
+  school.set_goal(goal);
   const py::ssize_t f = frames, n = school.count(), b = shoal::kBoneCount;
   const std::size_t cells = std::size_t(f) * std::size_t(n);
   if (cells * 24 > std::size_t(8) << 30) {
     throw py::value_error("frames x count = " + std::to_string(cells) + " would need more than 8 GB; bake in pieces");
+  }
+  std::vector<shoal::Predator> hunters(predators);
+  for (py::ssize_t k = 0; k < predators; ++k) {
+    hunters[k].radius = radii.at(k);
+    if (!(hunters[k].radius >= 0.0f && std::isfinite(hunters[k].radius))) {
+      throw py::value_error("predator radii must be finite and >= 0 (m), got " + std::to_string(hunters[k].radius));
+    }
+    for (py::ssize_t q = 0; q < f; ++q) {
+      if (!std::isfinite(paths.at(k, q, 0) + paths.at(k, q, 1) + paths.at(k, q, 2))) {
+        throw py::value_error("predator " + std::to_string(k) + " has a non-finite position at frame " + std::to_string(q));
+      }
+    }
   }
   FloatArray positions({f, n, py::ssize_t(3)}), velocities({f, n, py::ssize_t(3)}), orientations({f, n, py::ssize_t(4)}),
       angles({f, n, b}), frequency({f, n}), phases({f, n});
   FloatArray lengths({n, b}), body({n});
   {
     py::gil_scoped_release release;
-    if (warmup > 0.0) school.step(warmup);
+    if (warmup > 0.0) school.step(warmup);  // predators are absent during the warm-up
     for (py::ssize_t k = 0; k < f; ++k) {
-      if (k > 0) school.step(1.0 / fps);
+      if (k > 0) {
+        // Each predator moves from its place at frame k - 1 to its place at frame k.
+        for (py::ssize_t h = 0; h < predators; ++h) {
+          for (int a = 0; a < 3; ++a) {
+            hunters[h].position[a] = paths.at(h, k - 1, a);
+            hunters[h].velocity[a] = float((paths.at(h, k, a) - paths.at(h, k - 1, a)) * fps);
+          }
+        }
+        if (predators) school.set_predators(hunters);
+        school.step(1.0 / fps);
+      }
       school.write_positions(positions.mutable_data(k));
       school.write_velocities(velocities.mutable_data(k));
       school.write_orientations(orientations.mutable_data(k));
@@ -305,8 +457,26 @@ py::dict simulate(const SchoolParams& params, int frames, double fps, double war
 
 void bind_school(py::module_& m) {
   py::class_<School> cls(m, "School", "A school of fish stepped by the seed paper's model.");
-  cls.def(py::init<const SchoolParams&, int>(), py::arg("params"), py::arg("threads") = 0,
-          "Spawns the school. threads <= 0 uses every hardware thread; results do not depend on it.");
+  cls.def(py::init([](const SchoolParams& params, int threads, const py::object& obstacles, const py::object& container) {
+            return std::make_unique<School>(params, threads, mesh_or_null(obstacles, "obstacles"),
+                                            mesh_or_null(container, "container"));
+          }),
+          py::arg("params"), py::arg("threads") = 0, py::arg("obstacles") = py::none(), py::arg("container") = py::none(),
+          "Spawns the school (outside obstacles, inside the container). threads <= 0 uses every hardware "
+          "thread; results do not depend on it.");
+  cls.def("set_obstacles", [](School& s, const py::object& mesh) { s.set_obstacles(mesh_or_null(mesh, "obstacles")); },
+          py::arg("obstacles"), "Obstacles (a shoal.Obstacles) the fish stay outside of, or None.");
+  cls.def("set_container", [](School& s, const py::object& mesh) { s.set_container(mesh_or_null(mesh, "container")); },
+          py::arg("container"), "A closed mesh (a shoal.Obstacles) the fish stay inside, or None.");
+  cls.def("set_predators", [](School& s, const py::object& positions, const py::object& velocities, const py::object& radii) {
+            s.set_predators(predators_from(positions, velocities, radii));
+          },
+          py::arg("positions"), py::arg("velocities"), py::arg("radii"),
+          "Predators now: positions (P, 3) [m], velocities (P, 3) [m/s], radii (P,) [m], float32. Between "
+          "calls each moves on at its velocity.");
+  cls.def("set_goal", [](School& s, const py::object& points, bool loop) { s.set_goal(goal_from(points, loop)); },
+          py::arg("points"), py::arg("loop") = false,
+          "A target (one point) or a path (several), (K, 3) float32 [m]; None clears it.");
   cls.def("step", [](School& s, double dt) { py::gil_scoped_release r; s.step(dt); }, py::arg("dt"),
           "Advances by dt seconds (split into substeps of at most params.max_substep).");
   cls.def("advance", [](School& s, int frames, double fps) { py::gil_scoped_release r; s.advance(frames, fps); },
@@ -364,7 +534,10 @@ PYBIND11_MODULE(_core, m) {
     return std::vector<double>(f.begin(), f.end());
   }, "Bone lengths as fractions of the body length, head to tail.");
   bind_params(m);
+  bind_mesh(m);
   bind_school(m);
   m.def("simulate", &simulate, py::arg("params"), py::arg("frames"), py::arg("fps") = 24.0, py::arg("warmup") = 0.0,
-        py::arg("threads") = 0, "Records `frames` frames; see shoal.simulate.");
+        py::arg("threads") = 0, py::arg("obstacles") = py::none(), py::arg("container") = py::none(),
+        py::arg("predator_paths") = py::none(), py::arg("predator_radii") = py::none(),
+        py::arg("goal_points") = py::none(), py::arg("goal_loop") = false, "Records `frames` frames; see shoal.simulate.");
 }

@@ -10,11 +10,14 @@ from ._core import (
     BONE_COUNT,
     MAX_COUNT,
     SNOUT_OFFSET,
+    Obstacles,
     School,
     SchoolParams,
     bone_length_fractions,
 )
 from . import metrics
+from .presets import PRESETS, preset
+from .surroundings import Goal, Predator
 from .trajectory import Trajectory, simulate
 
 #: The dtype of every array shoal reads or writes (Blender's own float).
@@ -25,12 +28,17 @@ __version__ = "0.1.0"
 __all__ = [
     "BONE_COUNT",
     "DTYPE",
+    "Goal",
     "MAX_COUNT",
+    "Obstacles",
+    "PRESETS",
+    "Predator",
     "SNOUT_OFFSET",
     "School",
     "SchoolParams",
     "Trajectory",
     "bone_length_fractions",
     "metrics",
+    "preset",
     "simulate",
 ]

@@ -62,3 +62,63 @@ def nearest_neighbour_distance(positions: np.ndarray) -> np.ndarray:
         d2[rows - start, rows] = np.inf
         out[start:start + block] = np.sqrt(d2.min(axis=1))
     return out
+
+
+def over_time(trajectory) -> dict:
+    """The school's order parameters and swimming at every frame of a ``shoal.Trajectory``.
+
+    Returns (F,) float64 arrays: ``time_s``; ``polarization``; ``milling``;
+    ``nearest_neighbour_L``, the median nearest-neighbour distance in body lengths;
+    ``speed_L_per_s``, the mean speed in body lengths a second; ``tail_beat_frequency_hz``,
+    the mean tail-beat frequency.
+    """
+    lengths = np.asarray(trajectory.body_lengths, dtype=np.float64)
+    speeds = np.linalg.norm(np.asarray(trajectory.velocities, dtype=np.float64), axis=-1)
+    series = {
+        "time_s": np.asarray(trajectory.times, dtype=np.float64),
+        "polarization": np.atleast_1d(polarization(trajectory.velocities)),
+        "milling": np.atleast_1d(milling(trajectory.positions, trajectory.velocities)),
+        "speed_L_per_s": (speeds / lengths).mean(axis=-1),
+        "tail_beat_frequency_hz": np.asarray(trajectory.tail_beat_frequency, dtype=np.float64).mean(axis=-1),
+    }
+    if trajectory.count >= 2:
+        nn = nearest_neighbour_distance(trajectory.positions) / lengths
+        series["nearest_neighbour_L"] = np.median(nn, axis=-1)
+    else:
+        series["nearest_neighbour_L"] = np.full(trajectory.frames, np.nan)
+    return series
+
+
+def plot(series: dict, path: str, title: str = "shoal school metrics") -> str:
+    """Draws ``over_time`` series to a PNG at ``path`` (needs matplotlib); returns the path."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise RuntimeError(f"drawing the metrics plot needs matplotlib, which this Python lacks ({exc})") from exc
+    t = np.asarray(series["time_s"])
+    rows = [
+        ("order", [("polarization", "polarization P"), ("milling", "milling M")], (0, 1)),
+        ("nearest neighbour (L)", [("nearest_neighbour_L", "median")], None),
+        ("speed (L/s)", [("speed_L_per_s", "mean")], None),
+        ("tail beat (Hz)", [("tail_beat_frequency_hz", "mean")], None),
+    ]
+    fig, axes = plt.subplots(len(rows), 1, figsize=(8, 8), sharex=True)
+    for ax, (label, lines, ylim) in zip(axes, rows):
+        for key, name in lines:
+            ax.plot(t, series[key], label=name)
+        ax.set_ylabel(label)
+        if ylim:
+            ax.set_ylim(*ylim)
+            ax.axhline(0.65, color="0.7", lw=0.8, ls="--")
+            ax.axhline(0.35, color="0.7", lw=0.8, ls="--")
+            ax.legend(loc="lower right", fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time (s)")
+    axes[0].set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
 from . import _core
+from .surroundings import Goal, Predator
 
 
 @dataclass(frozen=True)
@@ -55,15 +57,33 @@ def simulate(
     *,
     warmup: float = 0.0,
     threads: int = 0,
+    obstacles: _core.Obstacles | None = None,
+    container: _core.Obstacles | None = None,
+    predators: Sequence[Predator] = (),
+    goal: Goal | None = None,
 ) -> Trajectory:
     """Spawns a school, lets it settle for ``warmup`` seconds, and records ``frames`` frames.
 
-    Frame 0 is the state after the warm-up; each later frame is 1 / fps seconds on. The same
-    params (seed included) give the same trajectory bit for bit, whatever ``threads`` is.
+    Frame 0 is the state after the warm-up; each later frame is 1 / fps seconds on. Fish stay
+    outside ``obstacles`` and inside ``container`` (both ``shoal.Obstacles``), flee the
+    ``predators`` (each with a position per recorded frame; absent during the warm-up) and
+    head for the ``goal``. The same inputs (seed included) give the same trajectory bit for
+    bit, whatever ``threads`` is.
     """
     if not isinstance(params, _core.SchoolParams):
         raise TypeError(f"params must be a shoal.SchoolParams, got {type(params).__name__}")
     if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)):
         raise ValueError(f"frames must be a whole number, got {frames!r}")
-    arrays = _core.simulate(params, int(frames), float(fps), float(warmup), int(threads))
+    predators = list(predators)
+    for k, p in enumerate(predators):
+        if not isinstance(p, Predator):
+            raise TypeError(f"predators[{k}] must be a shoal.Predator, got {type(p).__name__}")
+        if p.positions.shape[0] != frames:
+            raise ValueError(f"predators[{k}] has {p.positions.shape[0]} positions; it needs one per frame ({frames})")
+    if goal is not None and not isinstance(goal, Goal):
+        raise TypeError(f"goal must be a shoal.Goal or None, got {type(goal).__name__}")
+    paths = np.stack([p.positions for p in predators]) if predators else None
+    radii = np.array([p.radius for p in predators], dtype=np.float32) if predators else None
+    arrays = _core.simulate(params, int(frames), float(fps), float(warmup), int(threads), obstacles, container,
+                            paths, radii, None if goal is None else goal.points, False if goal is None else goal.loop)
     return Trajectory(params=params, fps=float(fps), **arrays)

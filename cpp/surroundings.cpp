@@ -1,0 +1,183 @@
+#include "surroundings.h"
+
+#include <glm/glm.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace shoal {
+
+namespace {
+
+glm::vec3 left_of(const glm::vec3& h) {
+  const glm::vec3 left(-h.y, h.x, 0.0f);
+  const float n = glm::length(left);
+  return n > 1e-6f ? left / n : glm::vec3(0.0f, 1.0f, 0.0f);
+}
+
+// The spring and look-ahead of one mesh.
+glm::vec3 push_from(const TriangleMesh& mesh, const FishView& fish, const Coefficients& c) {
+  const float margin = c.boundary_margin * fish.length;
+  glm::vec3 push(0.0f);
+  glm::vec3 point, normal;
+  // Near a surface: the same spring as the container's walls, from the margin in.
+  if (margin > 0.0f && mesh.closest_point(fish.position, margin, &point, &normal)) {
+    const float distance = glm::length(fish.position - point);
+    push += (c.boundary_strength * (margin - distance)) * normal;
+  }
+  // Ahead: Reynolds' steer-to-avoid. A probe along the heading as far as the fish swims in
+  // obstacle_lookahead seconds (and at least the margin); if it meets a surface, turn along
+  // the surface, harder the nearer the hit, with the spring's strength at the margin.
+  const float reach = std::max(fish.speed * c.obstacle_lookahead, margin);
+  float t = 0.0f;
+  if (reach > 0.0f && mesh.first_hit(fish.position, fish.position + reach * fish.heading, &t, &normal)) {
+    glm::vec3 across = normal - glm::dot(normal, fish.heading) * fish.heading;
+    const float n = glm::length(across);
+    across = n > 1e-3f ? across / n : left_of(fish.heading);
+    push += (c.boundary_strength * margin * (1.0f - t)) * across;
+  }
+  return push;
+}
+
+}  // namespace
+
+glm::vec3 turn_instead_of_brake(const glm::vec3& push, const glm::vec3& heading) {
+  const float against = -glm::dot(push, heading);
+  if (!(against > 0.0f)) return push;
+  glm::vec3 across = push + against * heading;  // the push without its along-heading part
+  const float n = glm::length(across);
+  // Head-on: turn left (any side will do, but always the same one, for determinism).
+  across = n > 1e-6f * against ? across / n : glm::normalize(left_of(heading) + glm::vec3(0.0f, 0.0f, 1e-3f));
+  return push + against * across;
+}
+
+glm::vec3 mesh_push(const FishView& fish, const Surroundings& s, const Coefficients& c) {
+  glm::vec3 push(0.0f);
+  if (s.obstacles) push += push_from(*s.obstacles, fish, c);
+  if (s.container) push += push_from(*s.container, fish, c);
+  return push;
+}
+
+glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& c) {
+  glm::vec3 total(0.0f);
+  const float reaction = c.predator_reaction_distance * fish.length;
+  for (const Predator& p : s.predators) {
+    const glm::vec3 away = fish.position - p.position;
+    const float distance = glm::length(away);
+    // Threat grows linearly from 0 at the reaction distance (from the predator's surface) to
+    // 1 at its surface.
+    const float threat = std::clamp(1.0f - (distance - p.radius) / reaction, 0.0f, 1.0f);
+    if (threat <= 0.0f || distance <= 0.0f) continue;
+    // Escape heading. Away from the predator; a fish ahead of the predator's path flees mostly
+    // sideways, out of the path (the fountain effect, Hall et al. 1986): the part of `away`
+    // along the predator's motion is weighted down to a third, so the school splits ahead of
+    // the predator, flows round its flanks and can rejoin behind it.
+    glm::vec3 escape = away / distance;
+    const float predator_speed = glm::length(p.velocity);
+    if (predator_speed > 1e-6f) {
+      const glm::vec3 path = p.velocity / predator_speed;
+      const float ahead = glm::dot(away, path);
+      if (ahead > 0.0f) {
+        const glm::vec3 side = away - ahead * path;
+        const glm::vec3 bent = side + (ahead / 3.0f) * path;
+        if (glm::length(bent) > 1e-6f) escape = glm::normalize(bent);
+      }
+    }
+    // Startle: propulsion raised so that speed heads for burst speed, U' = gamma (U_burst -
+    // U_cruise) more along the heading at full threat; and a turn toward the escape heading
+    // at flee_rate, as the head-axis term turns toward the best heading.
+    const glm::vec3 turn = (c.flee_rate * std::max(fish.speed, fish.cruise_speed)) * (escape - fish.heading);
+    const glm::vec3 startle = (c.drag * (c.burst_speed - c.cruise_speed) * fish.length) * fish.heading;
+    total += threat * (turn + startle);
+  }
+  return total;
+}
+
+glm::vec3 seek_goal(const FishView& fish, const Surroundings& s, const Coefficients& c) {
+  if (glm::dot(s.goal_direction, s.goal_direction) == 0.0f) return glm::vec3(0.0f);
+  return (c.goal_strength * fish.cruise_speed) * (s.goal_direction - fish.heading);
+}
+
+glm::vec3 goal_direction(const Goal& goal, const glm::vec3& centroid, float mean_length, const Coefficients& c) {
+  if (!goal.active()) return glm::vec3(0.0f);
+  const float arrive = c.goal_radius * mean_length;
+  const std::vector<glm::vec3>& pts = goal.points;
+  glm::vec3 target = pts[0];
+  if (pts.size() > 1) {
+    // The nearest point of the path to the centroid, as arc length along it.
+    const int segments = int(pts.size()) - (goal.loop ? 0 : 1);
+    float best2 = -1.0f, best_arc = 0.0f, arc = 0.0f, total = 0.0f;
+    std::vector<float> starts(segments);
+    for (int k = 0; k < segments; ++k) {
+      const glm::vec3 a = pts[k], b = pts[(k + 1) % pts.size()];
+      const glm::vec3 ab = b - a;
+      const float len2 = glm::dot(ab, ab);
+      const float u = len2 > 0.0f ? std::clamp(glm::dot(centroid - a, ab) / len2, 0.0f, 1.0f) : 0.0f;
+      const glm::vec3 q = a + u * ab;
+      const float d2 = glm::dot(centroid - q, centroid - q);
+      starts[k] = arc;
+      if (best2 < 0.0f || d2 < best2) {
+        best2 = d2;
+        best_arc = arc + u * std::sqrt(len2);
+      }
+      arc += std::sqrt(len2);
+    }
+    total = arc;
+    // The carrot: goal_lookahead body lengths further along (wrapping round a loop).
+    float want = best_arc + c.goal_lookahead * mean_length;
+    if (goal.loop && total > 0.0f) want = std::fmod(want, total);
+    if (!goal.loop && want >= total) {
+      target = pts.back();
+    } else {
+      int k = int(std::upper_bound(starts.begin(), starts.end(), want) - starts.begin()) - 1;
+      k = std::clamp(k, 0, segments - 1);
+      const glm::vec3 a = pts[k], b = pts[(k + 1) % pts.size()];
+      const float len = glm::length(b - a);
+      target = len > 0.0f ? a + ((want - starts[k]) / len) * (b - a) : a;
+      if (goal.loop) return glm::length(target - centroid) > 1e-6f ? glm::normalize(target - centroid) : glm::vec3(0.0f);
+    }
+  }
+  const glm::vec3 to = target - centroid;
+  const float d = glm::length(to);
+  return d > arrive ? to / d : glm::vec3(0.0f);
+}
+
+void constrain_move(const glm::vec3& from, glm::vec3* to, glm::vec3* heading, float length, const Surroundings& s,
+                    const Coefficients& c) {
+  // Predators: out to the minimum approach distance from the predator's surface, heading
+  // turned so it no longer points in.
+  for (const Predator& p : s.predators) {
+    const float keep = p.radius + c.min_approach * length;
+    const glm::vec3 out = *to - p.position;
+    const float d = glm::length(out);
+    if (d >= keep) continue;
+    const glm::vec3 n = d > 1e-6f ? out / d : -*heading;
+    *to = p.position + keep * n;
+    const float inward = glm::dot(*heading, n);
+    if (inward < 0.0f) {
+      const glm::vec3 slid = *heading - inward * n;
+      *heading = glm::length(slid) > 1e-6f ? glm::normalize(slid) : n;
+    }
+  }
+  // Meshes: never cross a triangle. A move that would is cut short just before the first
+  // crossing (or cancelled, if that is closer than the clearance), and the heading slides
+  // along the surface. A shortened move is a prefix of the checked one, so it crosses nothing.
+  const float clearance = 0.02f * length;
+  for (const TriangleMesh* mesh : {s.obstacles.get(), s.container.get()}) {
+    if (mesh == nullptr) continue;
+    float t = 0.0f;
+    glm::vec3 normal;
+    if (!mesh->first_hit(from, *to, &t, &normal)) continue;
+    const glm::vec3 move = *to - from;
+    const float distance = glm::length(move);
+    const float allowed = t * distance - clearance;
+    *to = allowed > 0.0f ? from + (allowed / distance) * move : from;
+    const float into = glm::dot(*heading, normal);
+    if (into < 0.0f) {
+      const glm::vec3 slid = *heading - into * normal;
+      *heading = glm::length(slid) > 1e-3f ? glm::normalize(slid) : normal;
+    }
+  }
+}
+
+}  // namespace shoal

@@ -1,0 +1,76 @@
+// What a fish steers by besides its school: obstacle and tank meshes, predators, and a goal.
+//
+// These are per-fish requests computed from the fish's own state and a few shared objects,
+// outside the neighbour loop, and hard constraints applied after each substep: a fish never
+// crosses a mesh triangle and never comes closer to a predator than the minimum approach
+// distance, whatever the steering did.
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include <memory>
+#include <vector>
+
+#include "coefficients.h"
+#include "triangle_mesh.h"
+
+namespace shoal {
+
+/// A moving threat: a sphere of `radius` (m) at `position` (m) moving at `velocity` (m/s).
+struct Predator {
+  glm::vec3 position{0.0f};
+  glm::vec3 velocity{0.0f};
+  float radius = 0.0f;
+};
+
+/// A target point (one point) or a path (several) the school heads for or along.
+struct Goal {
+  std::vector<glm::vec3> points;  // m
+  bool loop = false;               // a closed path: after the last point comes the first
+  bool active() const { return !points.empty(); }
+};
+
+/// The surroundings of a school during one substep.
+struct Surroundings {
+  std::shared_ptr<const TriangleMesh> obstacles;  // fish stay outside
+  std::shared_ptr<const TriangleMesh> container;  // fish stay inside
+  std::vector<Predator> predators;
+  glm::vec3 goal_direction{0.0f};  // unit, or zero: no goal force now
+};
+
+/// The fish a request is for.
+struct FishView {
+  glm::vec3 position;  // m
+  glm::vec3 heading;   // unit
+  float speed;         // m/s
+  float length;        // m
+  float cruise_speed;  // m/s
+};
+
+/// Push that obstacles and the tank make (m/s^2): a spring from boundary_margin in, plus
+/// steering round what lies ahead within obstacle_lookahead seconds. The caller adds the
+/// walls' push and passes the sum through turn_instead_of_brake.
+glm::vec3 mesh_push(const FishView& fish, const Surroundings& s, const Coefficients& c);
+
+/// Escape from predators (m/s^2): startle toward burst speed and turn away, splitting ahead of
+/// the predator's path (the fountain effect).
+glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& c);
+
+/// Weak turn toward the goal direction (m/s^2).
+glm::vec3 seek_goal(const FishView& fish, const Surroundings& s, const Coefficients& c);
+
+/// The goal direction for the school's centroid (m): toward the target, or along the path
+/// toward a point goal_lookahead ahead of the nearest point of it; zero once arrived.
+glm::vec3 goal_direction(const Goal& goal, const glm::vec3& centroid, float mean_length, const Coefficients& c);
+
+/// Hard constraints after a substep from `from` to `*to` (m): pushed out to the minimum
+/// approach distance of each predator, and stopped short of any mesh the move would cross,
+/// with the heading turned to slide along it.
+void constrain_move(const glm::vec3& from, glm::vec3* to, glm::vec3* heading, float length, const Surroundings& s,
+                    const Coefficients& c);
+
+/// Turns the part of `push` that opposes `heading` into a push across it, toward the side the
+/// push leans to: a push straight against the heading would only brake a fish, never turn it.
+glm::vec3 turn_instead_of_brake(const glm::vec3& push, const glm::vec3& heading);
+
+}  // namespace shoal
