@@ -13,6 +13,8 @@ Coefficients make_coefficients(const SchoolParams& p) {
   c.spacing = float(p.spacing);
   c.attraction = float(p.attraction);
   c.centring = float(p.centring);
+  c.anchoring = float(p.anchoring);
+  for (int a = 0; a < 3; ++a) c.spawn_center[a] = float(p.spawn_center[a]);
   c.avoidance = float(p.avoidance);
   c.optimal_distance = float(p.optimal_distance);
   c.collision_distance = float(p.collision_distance);

@@ -12,6 +12,8 @@ struct Coefficients {
   float spacing;              // 1/s^2
   float attraction;           // 1/s^2
   float centring;             // 1/s^2
+  float anchoring;            // 1/s^2
+  float spawn_center[3];      // m, the anchor
   float avoidance;            // 1/s^2
   float optimal_distance;     // L
   float collision_distance;   // L, gap between body axes where fish start to push apart

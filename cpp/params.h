@@ -53,6 +53,10 @@ enum class BoundaryShape : int { kNone = 0, kBox = 1, kSphere = 2 };
     "a2: schooling spring toward the optimal distance, averaged over visible neighbours")        \
   X(centring, REAL, 0.2, 0.0, 100.0, "1/s^2",                                                   \
     "g: pull toward the school's centre (keeps stragglers from being lost)")                      \
+  X(centring_slack, REAL, 1.0, 0.0, 10.0, "",                                                  \
+    "g is slack within this fraction of the radius the school fills (0: a harmonic pull)")      \
+  X(anchoring, REAL, 0.0, 0.0, 100.0, "1/s^2",                                                  \
+    "pull toward spawn_center, a fixed home point (a reef, a bait) the school stays round")      \
   X(avoidance, REAL, 60.0, 0.0, 10000.0, "1/s^2",                                                \
     "collision avoidance: push out of a neighbour's personal space")                              \
   X(optimal_distance, REAL, 0.7, 0.05, 10.0, "L",                                                \

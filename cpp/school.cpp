@@ -173,7 +173,8 @@ SchoolExtent School::extent() const {
   SchoolExtent e;
   e.centre = glm::vec3(sum / double(count()));
   // The radius of a ball holding N fish, each in a cube of side the optimal distance.
-  e.radius = float(params_.optimal_distance * mean_length_ * std::cbrt(3.0 * count() / (4.0 * kPi)));
+  // The centring force is slack within centring_slack of it.
+  e.radius = float(params_.centring_slack * params_.optimal_distance * mean_length_ * std::cbrt(3.0 * count() / (4.0 * kPi)));
   return e;
 }
 
@@ -185,7 +186,7 @@ SteeringRequests School::requests_for(int s, const SchoolExtent& school, const S
   const SelfView self{s, now.position, now.heading, fish.length, cruise, now.speed};
   SteeringRequests requests = steer(self, snapshot_, grid_, school, c_);
   const FishView view{now.position, now.heading, now.speed, fish.length, cruise};
-  requests.boundary = turn_instead_of_brake(requests.boundary + mesh_push(view, around, c_), now.heading);
+  requests.boundary = turn_instead_of_brake(requests.boundary, now.heading) + mesh_push(view, around, c_);
   requests.flee = flee(view, around, c_);
   requests.goal = seek_goal(view, around, c_);
   return requests;

@@ -186,6 +186,10 @@ SteeringRequests steer(const SelfView& self, const Snapshot& snapshot, const Spa
   if (distance > school.radius) {
     out.schooling += (c.centring * (distance - school.radius) / distance) * inward;
   }
+  // Anchoring: a harmonic pull toward a fixed home point. Unlike g, which follows the school,
+  // it holds the school's centre in place, so a school kept swimming round it mills.
+  const glm::vec3 home(c.spawn_center[0], c.spawn_center[1], c.spawn_center[2]);
+  out.schooling += c.anchoring * (home - self.position);
   return out;
 }
 

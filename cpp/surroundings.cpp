@@ -3,6 +3,7 @@
 #include <glm/glm.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace shoal {
@@ -15,26 +16,70 @@ glm::vec3 left_of(const glm::vec3& h) {
   return n > 1e-6f ? left / n : glm::vec3(0.0f, 1.0f, 0.0f);
 }
 
+// Which way to turn from a surface ahead: fans of whiskers to the left, right, up and down of
+// the heading, at 15, 25, ... 85 degrees, each reaching as far ahead as the probe; the turn is
+// toward the side whose whiskers clear the mesh at the smallest angle, that is toward the
+// nearest edge of what is ahead (ties: the side whose first whisker runs farther, then left,
+// right, up, down). A fish off to one side of an obstacle finds its own side clear first, so a
+// school splits round an obstacle instead of all turning one way. Fish would rather turn than
+// climb or dive: the vertical sides count as if one fan step steeper. Returns a unit vector
+// across the heading.
+glm::vec3 clearest_side(const TriangleMesh& mesh, const FishView& fish, float reach) {
+  constexpr int kFan = 8;
+  static const auto slopes = [] {  // tan(15 + 10 a degrees)
+    std::array<float, kFan> t{};
+    for (int a = 0; a < kFan; ++a) t[a] = float(std::tan((15.0 + 10.0 * a) * 3.14159265358979323846 / 180.0));
+    return t;
+  }();
+  const glm::vec3 left = left_of(fish.heading);
+  const glm::vec3 up = glm::cross(fish.heading, left);
+  const glm::vec3 sides[4] = {left, -left, up, -up};
+  int best = 0;
+  float best_score = 1e9f, best_free = -1.0f;
+  for (int k = 0; k < 4; ++k) {
+    float score = float(kFan), first_free = 0.0f;
+    for (int a = 0; a < kFan && float(a) < best_score; ++a) {
+      const glm::vec3 whisker = fish.heading + slopes[a] * sides[k];
+      float t = 1.0f;
+      glm::vec3 n;
+      const bool hit = mesh.first_hit(fish.position, fish.position + reach * whisker, &t, &n);
+      if (a == 0) first_free = hit ? t : 1.0f;
+      if (!hit) {
+        score = float(a);
+        break;
+      }
+    }
+    if (k >= 2) score += 1.0f;
+    if (score < best_score || (score == best_score && first_free > best_free)) {
+      best_score = score;
+      best_free = first_free;
+      best = k;
+    }
+  }
+  return sides[best];
+}
+
 // The spring and look-ahead of one mesh.
 glm::vec3 push_from(const TriangleMesh& mesh, const FishView& fish, const Coefficients& c) {
   const float margin = c.boundary_margin * fish.length;
   glm::vec3 push(0.0f);
   glm::vec3 point, normal;
-  // Near a surface: the same spring as the container's walls, from the margin in.
+  // Near a surface: the same spring as the container's walls, from the margin in. The part
+  // of it that brakes the fish also turns it, toward the clearest side.
+  const float reach = std::max(fish.speed * c.obstacle_lookahead, margin);
   if (margin > 0.0f && mesh.closest_point(fish.position, margin, &point, &normal)) {
     const float distance = glm::length(fish.position - point);
-    push += (c.boundary_strength * (margin - distance)) * normal;
+    const glm::vec3 spring = (c.boundary_strength * (margin - distance)) * normal;
+    push += spring;
+    const float against = -glm::dot(spring, fish.heading);
+    if (against > 0.0f) push += against * clearest_side(mesh, fish, reach);
   }
   // Ahead: Reynolds' steer-to-avoid. A probe along the heading as far as the fish swims in
   // obstacle_lookahead seconds (and at least the margin); if it meets a surface, turn along
   // the surface, harder the nearer the hit, with the spring's strength at the margin.
-  const float reach = std::max(fish.speed * c.obstacle_lookahead, margin);
   float t = 0.0f;
   if (reach > 0.0f && mesh.first_hit(fish.position, fish.position + reach * fish.heading, &t, &normal)) {
-    glm::vec3 across = normal - glm::dot(normal, fish.heading) * fish.heading;
-    const float n = glm::length(across);
-    across = n > 1e-3f ? across / n : left_of(fish.heading);
-    push += (c.boundary_strength * margin * (1.0f - t)) * across;
+    push += (c.boundary_strength * margin * (1.0f - t)) * clearest_side(mesh, fish, reach);
   }
   return push;
 }

@@ -48,8 +48,8 @@ struct FishView {
 };
 
 /// Push that obstacles and the tank make (m/s^2): a spring from boundary_margin in, plus
-/// steering round what lies ahead within obstacle_lookahead seconds. The caller adds the
-/// walls' push and passes the sum through turn_instead_of_brake.
+/// steering round what lies ahead within obstacle_lookahead seconds, toward the side where the
+/// way is clear.
 glm::vec3 mesh_push(const FishView& fish, const Surroundings& s, const Coefficients& c);
 
 /// Escape from predators (m/s^2): startle toward burst speed and turn away, splitting ahead of

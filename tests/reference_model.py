@@ -152,11 +152,12 @@ def steering_requests(x, heading, speed, lengths, p):
 
     # Centring: slack within the radius the school would fill at its optimal spacing.
     centre = x.mean(axis=0)
-    school_radius = p.optimal_distance * lengths.mean() * np.cbrt(3 * n / (4 * np.pi))
+    school_radius = p.centring_slack * p.optimal_distance * lengths.mean() * np.cbrt(3 * n / (4 * np.pi))
     inward = centre - x
     dist = np.linalg.norm(inward, axis=1)
     pull = np.where(dist > school_radius, p.centring * (dist - school_radius) / np.where(dist > 0, dist, 1), 0.0)
     schooling += pull[:, None] * inward
+    schooling += p.anchoring * (np.array(p.spawn_center) - x)
     return collision, boundary, alignment, schooling, sensed.sum(axis=1)
 
 
