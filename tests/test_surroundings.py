@@ -1,0 +1,255 @@
+"""Obstacles, tanks, predators and goals: the mesh queries against brute force, and schools
+among them against what the literature describes."""
+
+import numpy as np
+import pytest
+
+import meshes
+import shoal
+
+FPS = 24
+
+
+# --- the mesh queries ----------------------------------------------------------------------
+
+def random_mesh(rng, n=60):
+    v = rng.normal(size=(3 * n, 3)).astype(np.float32)
+    return v, np.arange(3 * n, dtype=np.int32).reshape(n, 3)
+
+
+def closest_on_triangles(p, a, b, c, samples=120):
+    """Closest point of many triangles to p by dense barycentric sampling (an oracle that is
+    slow and approximate, but cannot share a bug with the core's Voronoi-region code)."""
+    u, v = np.meshgrid(np.linspace(0, 1, samples), np.linspace(0, 1, samples))
+    keep = u + v <= 1
+    u, v = u[keep], v[keep]
+    pts = a[:, None] + u[None, :, None] * (b - a)[:, None] + v[None, :, None] * (c - a)[:, None]
+    d = np.linalg.norm(pts - p, axis=2)
+    k = np.unravel_index(d.argmin(), d.shape)
+    return d[k]
+
+
+def test_closest_point_against_sampling():
+    rng = np.random.default_rng(0)
+    v, t = random_mesh(rng, 40)
+    mesh = shoal.Obstacles(v, t)
+    a, b, c = (v[t[:, k]].astype(np.float64) for k in range(3))
+    for _ in range(20):
+        p = rng.normal(size=3).astype(np.float32) * 1.5
+        q = mesh.closest_point(p, 100.0)
+        want = closest_on_triangles(p.astype(np.float64), a, b, c)
+        got = np.linalg.norm(q - p)
+        assert got <= want + 1e-5 and want - got < 0.02
+    assert mesh.closest_point(np.array([50.0, 0, 0], np.float32), 1.0) is None
+
+
+def test_first_hit_against_brute_force():
+    rng = np.random.default_rng(1)
+    v, t = random_mesh(rng, 50)
+    mesh = shoal.Obstacles(v, t)
+    starts = (rng.normal(size=(400, 3)) * 2).astype(np.float32)
+    ends = (rng.normal(size=(400, 3)) * 2).astype(np.float32)
+    want = meshes.segments_cross(starts, ends, v, t)
+    got = np.array([mesh.first_hit(a, b) is not None for a, b in zip(starts, ends)])
+    assert want.sum() > 50
+    # Grazing hits may differ by rounding; nothing else.
+    assert np.mean(got != want) < 0.01
+
+
+def test_contains_for_a_closed_box():
+    mesh = shoal.Obstacles(*meshes.box((-1, -2, -0.5), (1, 2, 0.5)))
+    rng = np.random.default_rng(2)
+    for p in rng.uniform(-3, 3, size=(300, 3)):
+        inside = bool(np.all(np.abs(p) < [1, 2, 0.5]))
+        assert mesh.contains(*p) == inside
+
+
+@pytest.mark.parametrize(
+    "vertices, triangles, match",
+    [
+        (np.zeros((3, 2), np.float32), np.zeros((1, 3), np.int32), r"vertices must have shape \(N, 3\), got \(3, 2\)"),
+        (np.zeros((3, 3), np.float64), np.zeros((1, 3), np.int32), "vertices must have dtype float32, got float64"),
+        (np.zeros((3, 3), np.float32), np.zeros((1, 3), np.int64), "triangles must have dtype int32, got int64"),
+        (np.eye(3, dtype=np.float32), np.array([[0, 1, 3]], np.int32), r"vertex index 3, outside \[0, 3\)"),
+        (np.eye(3, dtype=np.float32), np.array([[0, 1, -1]], np.int32), "vertex index -1"),
+        (np.full((3, 3), np.nan, np.float32), np.array([[0, 1, 2]], np.int32), "vertices must be finite"),
+        (np.zeros((3, 3), np.float32), np.array([[0, 1, 2]], np.int32), "degenerate"),
+        (np.eye(3, dtype=np.float32), np.zeros((0, 3), np.int32), "at least one triangle"),
+    ],
+)
+def test_bad_meshes(vertices, triangles, match):
+    with pytest.raises(ValueError, match=match):
+        shoal.Obstacles(vertices, triangles)
+
+
+# --- schools among obstacles ------------------------------------------------------------------
+
+def crossings(traj, vertices, triangles):
+    x = traj.positions
+    return meshes.segments_cross(x[:-1].reshape(-1, 3), x[1:].reshape(-1, 3), vertices, triangles).sum()
+
+
+def test_no_fish_crosses_a_concave_obstacle_in_a_long_run():
+    # A U opening toward the school, with the goal behind it: fish swim into the cavity and
+    # must find their way out; one minute of it.
+    v, t = meshes.u_shape(x0=1.0, depth=1.2, width=2.0, thickness=0.15, height=2.0)
+    params = shoal.SchoolParams(count=100, seed=1, spawn_center=(-1.5, 0, 0))
+    traj = shoal.simulate(params, FPS * 60, obstacles=shoal.Obstacles(v, t),
+                          goal=shoal.Goal(np.array([[5.0, 0, 0]], np.float32)))
+    inside_u = (traj.positions[..., 0] > 1.0) & (traj.positions[..., 0] < 2.2) & (np.abs(traj.positions[..., 1]) < 1.0)
+    assert inside_u.sum(axis=1).max() > 50  # the school really went into the cavity
+    assert crossings(traj, v, t) == 0
+
+
+def test_school_splits_round_a_pillar_and_rejoins():
+    v, t = meshes.box((0.8, -0.15, -1.5), (1.1, 0.15, 1.5))
+    params = shoal.SchoolParams(count=200, seed=2, spawn_center=(-1.0, 0, 0))
+    traj = shoal.simulate(params, FPS * 22, obstacles=shoal.Obstacles(v, t),
+                          goal=shoal.Goal(np.array([[8.0, 0, 0]], np.float32)))
+    assert crossings(traj, v, t) == 0
+    x = traj.positions
+    alongside = (x[..., 0] > 0.6) & (x[..., 0] < 1.6)
+    left = (alongside & (x[..., 1] > 0)).sum(axis=1)
+    right = (alongside & (x[..., 1] < 0)).sum(axis=1)
+    assert np.max(np.minimum(left, right)) >= 0.15 * params.count  # both sides at once
+    # Behind it, one school again: polarized, and every fish near another.
+    end = traj.frames - 1
+    assert x[end, :, 0].min() > 1.6
+    assert shoal.metrics.polarization(traj.velocities[end]) > 0.9
+    nn = shoal.metrics.nearest_neighbour_distance(x[end]) / traj.body_lengths
+    assert nn.max() < params.perception_radius
+
+
+def test_school_stays_in_a_tank():
+    v, t = meshes.box((-1.2, -1.2, -0.5), (1.2, 1.2, 0.5))
+    v = v[:, :]  # a closed box: fish inside it
+    tank = shoal.Obstacles(v, t[:, ::-1].copy())
+    traj = shoal.simulate(shoal.SchoolParams(count=80, seed=4), FPS * 40, container=tank)
+    assert crossings(traj, v, t) == 0
+    assert np.all(np.abs(traj.positions) < [1.2, 1.2, 0.5])
+
+
+# --- predators -------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def attack():
+    """A predator (radius 0.15 m, 6 L/s) overtaking a 150-fish school from behind, straight
+    through it, then swimming on."""
+    frames = FPS * 30
+    t = np.arange(frames) / FPS
+    path = np.stack([-3.0 + 1.2 * t, 0 * t, 0 * t], axis=1).astype(np.float32)
+    params = shoal.SchoolParams(count=150, seed=3)
+    traj = shoal.simulate(params, frames, predators=[shoal.Predator(path, radius=0.15)], warmup=2.0)
+    return params, traj, path
+
+
+def test_no_fish_comes_closer_than_the_minimum_approach(attack):
+    params, traj, path = attack
+    surface = np.linalg.norm(traj.positions - path[:, None, :], axis=2) - 0.15
+    assert (surface / traj.body_lengths).min() >= params.min_approach * (1 - 1e-4)
+
+
+def test_fleeing_fish_head_away_from_the_threat(attack):
+    params, traj, path = attack
+    v = traj.velocities
+    surface = np.linalg.norm(traj.positions - path[:, None, :], axis=2) - 0.15
+    threatened = surface < params.predator_reaction_distance * traj.body_lengths
+    exposed = np.zeros_like(threatened, dtype=int)
+    for f in range(1, traj.frames):
+        exposed[f] = np.where(threatened[f], exposed[f - 1] + 1, 0)
+    reacted = exposed >= 5  # 0.2 s after the threat came within reach (C-start 5 - 10 ms + turn)
+    to_threat = path[:, None, :] - traj.positions
+    cos = (v * to_threat).sum(axis=2) / np.linalg.norm(v, axis=2) / np.linalg.norm(to_threat, axis=2)
+    bearing = np.degrees(np.arccos(np.clip(cos[reacted], -1, 1)))
+    assert reacted.sum() > 1000
+    # Domenici & Blake 1993: escapes cluster between 90 and 180 degrees away from the threat.
+    assert np.mean(bearing >= 90) > 0.97
+    assert 120 < np.median(bearing) < 180
+    speeds = np.linalg.norm(v, axis=2) / traj.body_lengths
+    assert speeds[reacted].mean() > speeds[~threatened].mean() * 1.3  # startled: faster
+    assert speeds.max() <= 20.0
+    # ... and so the tail beats faster, through Sw: f = U / (Sw l).
+    assert traj.tail_beat_frequency[reacted].mean() > traj.tail_beat_frequency[~threatened].mean() * 1.3
+
+
+def test_fountain_effect_and_reforming(attack):
+    params, traj, path = attack
+    x = traj.positions
+    alongside = np.abs(x[..., 0] - path[:, None, 0]) < 0.6
+    left = (alongside & (x[..., 1] > 0)).sum(axis=1)
+    right = (alongside & (x[..., 1] < 0)).sum(axis=1)
+    assert np.max(np.minimum(left, right)) > 0.2 * params.count  # split to both flanks
+    p = shoal.metrics.polarization(traj.velocities)
+    passed = np.flatnonzero(path[:, 0] > x[:, :, 0].max(axis=1) + 3.0)[0]
+    assert p[: passed].min() < 0.85  # the attack did disturb the school
+    assert p[passed + 10 * FPS:].min() > 0.65  # and it re-formed (Tunstrom: polarized > 0.65)
+
+
+def test_predator_bad_input():
+    with pytest.raises(ValueError, match=r"Predator positions must have shape \(N, 3\)"):
+        shoal.Predator(np.zeros((5, 2)), 0.1)
+    with pytest.raises(ValueError, match="Predator radius must be finite and >= 0"):
+        shoal.Predator(np.zeros((5, 3)), -1.0)
+    with pytest.raises(ValueError, match="finite"):
+        shoal.Predator(np.full((5, 3), np.nan), 0.1)
+    with pytest.raises(ValueError, match=r"predators\[0\] has 5 positions; it needs one per frame \(6\)"):
+        shoal.simulate(shoal.SchoolParams(count=3), 6, predators=[shoal.Predator(np.zeros((5, 3)), 0.1)])
+    with pytest.raises(TypeError, match=r"predators\[0\] must be a shoal.Predator"):
+        shoal.simulate(shoal.SchoolParams(count=3), 6, predators=[np.zeros((6, 3))])
+    school = shoal.School(shoal.SchoolParams(count=3))
+    with pytest.raises(ValueError, match=r"predator radii must have shape \(1,\), got \(2,\)"):
+        school.set_predators(np.zeros((1, 3), np.float32), np.zeros((1, 3), np.float32), np.zeros(2, np.float32))
+
+
+# --- goals -------------------------------------------------------------------------------------
+
+def test_school_heads_for_a_goal_point_without_breaking_up():
+    target = np.array([[0.0, 4.0, 0.0]], np.float32)  # to the school's left
+    params = shoal.SchoolParams(count=100, seed=5)
+    traj = shoal.simulate(params, FPS * 20, goal=shoal.Goal(target))
+    centroid = traj.positions.mean(axis=1)
+    distance = np.linalg.norm(centroid - target, axis=1)
+    arrive = params.goal_radius * params.body_length
+    assert distance[: FPS * 15].min() < arrive  # it gets there
+    assert distance[FPS * 15:].max() < 10 * arrive  # and then stays round it
+    nn = shoal.metrics.nearest_neighbour_distance(traj.positions[::FPS]) / traj.body_lengths
+    assert np.median(nn) < 1.2 and nn.max() < 2 * params.perception_radius  # still one school
+
+
+def test_school_follows_a_looped_path():
+    angle = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+    ring = np.stack([3 * np.cos(angle), 3 * np.sin(angle), 0 * angle], axis=1).astype(np.float32)
+    params = shoal.SchoolParams(count=80, seed=6, spawn_center=(3.0, 0, 0))
+    traj = shoal.simulate(params, FPS * 60, goal=shoal.Goal(ring, loop=True))
+    c = traj.positions.mean(axis=1)
+    radius = np.linalg.norm(c[:, :2], axis=1)
+    assert np.all(np.abs(radius[FPS * 10:] - 3) < 1.0)  # stays near the ring
+    turned = np.unwrap(np.arctan2(c[:, 1], c[:, 0]))
+    assert abs(turned[-1] - turned[0]) > 2 * np.pi  # went all the way round
+
+
+def test_goal_bad_input():
+    with pytest.raises(ValueError, match=r"Goal points must have shape \(N, 3\)"):
+        shoal.Goal(np.zeros((0, 3)))
+    with pytest.raises(TypeError, match="goal must be a shoal.Goal"):
+        shoal.simulate(shoal.SchoolParams(count=3), 2, goal=np.zeros((1, 3)))
+
+
+# --- swimming at cruise against the literature ----------------------------------------------------
+
+def test_strouhal_number_at_cruise():
+    # St = f A / U with A the tail tip's peak-to-peak swing, read by forward kinematics from
+    # the bones of cruising fish: 0.2 - 0.4 (Taylor et al. 2003), and St * Sw = A / L.
+    params = shoal.SchoolParams(count=30, seed=8, wander=0.05)
+    traj = shoal.simulate(params, FPS * 4, fps=240 // 2, warmup=3.0)
+    psi = np.pi + np.cumsum(traj.bone_angles.astype(np.float64), axis=-1)
+    tip = (traj.bone_lengths * np.sin(psi)).sum(axis=-1)  # (F, N), m, sideways in the fish frame
+    # The beat's peak-to-peak swing: 4 |<y e^{-i phi}>| for y = a sin(phi - d), the tail tip's
+    # motion at the beat (its slow bending into turns left out).
+    swing = 4 * np.abs((tip * np.exp(-1j * traj.phases)).mean(axis=0))
+    f = traj.tail_beat_frequency.mean(axis=0)
+    u = traj.speeds.mean(axis=0)
+    st = f * swing / u
+    assert np.all((0.2 <= st) & (st <= 0.4)), st
+    sw = u / (f * traj.body_lengths)
+    np.testing.assert_allclose(st * sw, swing / traj.body_lengths, rtol=1e-6)
