@@ -96,11 +96,13 @@ std::array<double, kBoneCount> bone_length_fractions() {
 
 double tail_tip_lateral(const std::array<double, kBoneCount>& angles) {
   const auto fractions = bone_length_fractions();
-  double psi = kPi;
+  // Each segment points at pi + bend from the snout, and sin(pi + bend) = -sin(bend): summed
+  // from the bends themselves, tiny angles keep their precision (pi + 1e-30 would round to pi).
+  double bend = 0.0;
   double y = 0.0;
   for (int k = 0; k < kBoneCount; ++k) {
-    psi += angles[k];
-    y += fractions[k] * std::sin(psi);
+    bend += angles[k];
+    y -= fractions[k] * std::sin(bend);
   }
   return y;
 }
@@ -127,11 +129,13 @@ WaveShape make_wave_shape(double tail_amplitude, double wavelength) {
   if (tail_amplitude <= 0.0) return scaled(base, 0.0);
   // The swing grows almost linearly with the amplitude scale; a few fixed-point steps on
   // factor <- factor * target / swing(factor) converge to well below a micro body length.
-  double factor = tail_amplitude / tail_swing(base);
+  // Below 1e-3 L the swing is linear to a part in a million: calibrate there and scale.
+  const double target = std::max(tail_amplitude, 1e-3);
+  double factor = target / tail_swing(base);
   for (int iteration = 0; iteration < 8; ++iteration) {
-    factor *= tail_amplitude / tail_swing(scaled(base, factor));
+    factor *= target / tail_swing(scaled(base, factor));
   }
-  return scaled(base, factor);
+  return scaled(base, factor * (tail_amplitude / target));
 }
 
 }  // namespace shoal

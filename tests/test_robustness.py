@@ -1,0 +1,44 @@
+"""Whatever valid parameters it gets, a school never produces NaN or unbounded speed."""
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import shoal
+
+ROWS = [r for r in shoal.SchoolParams.fields() if r["name"] not in ("count", "seed", "spawn_radius", "max_substep")]
+
+
+@st.composite
+def valid_params(draw):
+    kw = {}
+    for r in ROWS:
+        lo, hi = r["min"], min(r["max"], 1e3)
+        kw[r["name"]] = draw(st.floats(lo, hi, allow_nan=False, allow_infinity=False)) if r["type"] == "real" else \
+            draw(st.integers(int(lo), int(min(hi, 1e3))))
+    # Keep the documented orderings (validate() rejects the rest, tested elsewhere).
+    speeds = sorted([kw["min_speed"], kw["cruise_speed"], kw["burst_speed"], kw["max_speed"]])
+    kw["min_speed"], kw["cruise_speed"], kw["burst_speed"], kw["max_speed"] = speeds
+    kw["cruise_speed"] = max(kw["cruise_speed"], 0.05)
+    lo_f, hi_f = sorted([kw["min_tail_beat_frequency"], kw["max_tail_beat_frequency"]])
+    kw["min_tail_beat_frequency"], kw["max_tail_beat_frequency"] = lo_f, max(hi_f, 0.1)
+    kw["perception_radius"] = max(kw["perception_radius"], kw["collision_distance"], kw["optimal_distance"])
+    kw["max_substep"] = draw(st.sampled_from([0.001, 0.01, 0.05, 0.1]))
+    kw["boundary"] = draw(st.sampled_from(["none", "box", "sphere"]))
+    kw["boundary_size"] = (draw(st.floats(0.05, 20)),) * 3
+    kw["count"] = draw(st.integers(1, 40))
+    kw["seed"] = draw(st.integers(0, 2**40))
+    return shoal.SchoolParams(**kw)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(params=valid_params(), fps=st.sampled_from([1.0, 24.0, 240.0]))
+def test_any_valid_parameters_stay_finite_and_bounded(params, fps):
+    params.validate()
+    traj = shoal.simulate(params, 12, fps=fps)
+    for name in ("positions", "velocities", "orientations", "bone_angles", "tail_beat_frequency", "phases"):
+        assert np.all(np.isfinite(getattr(traj, name))), name
+    speed = traj.speeds / traj.body_lengths
+    assert speed.max() <= params.max_speed * (1 + 1e-4)
+    assert traj.tail_beat_frequency.max() <= params.max_tail_beat_frequency * (1 + 1e-5)
+    np.testing.assert_allclose(np.linalg.norm(traj.orientations, axis=-1), 1, atol=1e-4)
