@@ -4,12 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstddef>
 #include <stdexcept>
 #include <string>
 
 #include "random.h"
-#include "simd_path.h"
 
 namespace shoal {
 
@@ -146,9 +144,13 @@ void School::spawn() {
 
 void School::rebuild_grid(float cell_size) const {
   const int n = count();
-  static_assert(offsetof(Kinematics, position) == 0 && sizeof(Kinematics) % sizeof(float) == 0,
-                "the grid reads positions straight out of the state");
-  grid_.build(&state_[0].position.x, int(sizeof(Kinematics) / sizeof(float)), n, cell_size);
+  grid_positions_.resize(3 * std::size_t(n));
+  for (int i = 0; i < n; ++i) {
+    grid_positions_[3 * i + 0] = state_[i].position.x;
+    grid_positions_[3 * i + 1] = state_[i].position.y;
+    grid_positions_[3 * i + 2] = state_[i].position.z;
+  }
+  grid_.build(grid_positions_.data(), n, cell_size);
   snapshot_.resize(n);
   const std::vector<int>& order = grid_.order();
   for (int s = 0; s < n; ++s) {
@@ -257,24 +259,8 @@ void School::write_orientations(float* out) const {
 }
 
 void School::write_bone_angles(float* out) const {
-  // In bulk: each fish's phase, amplitude scale and bend, a block at a time, then the ten
-  // bones of the whole block through the SIMD kernel.
-  const WaveTable wave = make_wave_table(wave_);
-  const Kernels& k = kernels();
   pool_->parallel_for(count(), [&](int begin, int end) {
-    constexpr int kBlock = 256;
-    float phase[kBlock], scale[kBlock], bend[kBlock];
-    for (int i0 = begin; i0 < end; i0 += kBlock) {
-      const int n = std::min(kBlock, end - i0);
-      for (int b = 0; b < n; ++b) {
-        const WaveDrive drive = wave_drive(state_[i0 + b], traits_[i0 + b], c_);
-        phase[b] = state_[i0 + b].phase;
-        scale[b] = drive.scale;
-        bend[b] = drive.bend;
-      }
-      k.wave_angles(phase, scale, bend, n, wave.amplitude, wave.cos_delay, wave.sin_delay, wave.arc,
-                    out + kBoneCount * std::size_t(i0));
-    }
+    for (int i = begin; i < end; ++i) bone_angles(state_[i], traits_[i], wave_, c_, out + kBoneCount * std::size_t(i));
   });
 }
 
@@ -359,7 +345,7 @@ std::vector<int> School::neighbours(int i, double radius_m) const {
   const float xyz[3] = {p.x, p.y, p.z};
   std::vector<int> found;
   const std::vector<int>& order = grid_.order();
-  grid_.for_each_run(xyz, float(radius_m), [&](int begin, int end) {
+  grid_.for_each_nearby_range(xyz, [&](int begin, int end) {
     for (int s = begin; s < end; ++s) {
       const glm::vec3 r(snapshot_.x[s] - p.x, snapshot_.y[s] - p.y, snapshot_.z[s] - p.z);
       if (order[s] != i && glm::dot(r, r) <= r2) found.push_back(order[s]);
