@@ -11,6 +11,10 @@ body mesh.
 
 Everything a bake makes carries the custom property ``shoal_school`` = the school's name, which
 is how baking again and ``clear_school`` find it.
+
+What the school swims among (obstacles, a tank, predators, a goal) is read from the scene by
+``surroundings.gather`` before anything is touched; the school's metrics over time are stored on
+its collection after the bake (``metrics``).
 """
 
 import time
@@ -18,11 +22,14 @@ import time
 import bpy
 import numpy as np
 
-from . import actions, compat, fish_mesh
+from . import actions, compat, fish_mesh, metrics, surroundings
 
 TAG = "shoal_school"
 BONE_NAMES = tuple("bone_%d" % k for k in range(10))
 BODY_KINDS = ('MESH', 'CONE', 'NONE', 'OBJECT')
+#: Where the school spawns: AUTO = the container object's centre, else the box or sphere
+#: container's centre, else the 3D cursor; CURSOR = the 3D cursor; CUSTOM = spawn_center.
+SPAWN_KINDS = ('AUTO', 'CURSOR', 'CUSTOM')
 _ID_COLLECTIONS = ("objects", "meshes", "armatures", "actions", "materials", "collections")
 
 
@@ -31,7 +38,9 @@ class BakeRequest:
     dict, an inclusive frame range, frames per second, the school's name and its bodies."""
 
     def __init__(self, params, frame_start, frame_end, fps, school_name="Shoal", body='MESH',
-                 body_object="", warmup=0.0):
+                 body_object="", warmup=0.0, obstacle_collection="", container_object="",
+                 predator_objects=(), predator_collection="", predator_radius=0.0,
+                 goal_object="", spawn='CUSTOM', metrics=True):
         self.params = dict(params)
         self.warmup = warmup
         self.frame_start = frame_start
@@ -40,6 +49,14 @@ class BakeRequest:
         self.school_name = school_name
         self.body = body
         self.body_object = body_object or ""
+        self.obstacle_collection = obstacle_collection or ""
+        self.container_object = container_object or ""
+        self.predator_objects = tuple(predator_objects)
+        self.predator_collection = predator_collection or ""
+        self.predator_radius = predator_radius
+        self.goal_object = goal_object or ""
+        self.spawn = spawn
+        self.metrics = bool(metrics)
 
     @property
     def frame_count(self):
@@ -79,20 +96,58 @@ def validate(request):
         if obj is None:
             raise ValueError("body_object: no object named %r" % request.body_object)
         if obj.type != 'MESH' or len(obj.data.vertices) == 0:
-            raise ValueError("body_object %r must be a mesh object with vertices, got a %s"
-                             % (obj.name, obj.type.lower()))
+            raise ValueError("body_object %r must be a mesh object with vertices, got %s"
+                             % (obj.name, surroundings.with_article(obj.type)))
         if obj.get(TAG) is not None:
             raise ValueError("body_object %r belongs to a baked school; pick a mesh of your own"
                              % obj.name)
+    if request.spawn not in SPAWN_KINDS:
+        raise ValueError("spawn must be one of %s, got %r" % (", ".join(SPAWN_KINDS), request.spawn))
+    if not (request.predator_radius >= 0.0 and np.isfinite(request.predator_radius)):
+        raise ValueError("predator_radius must be zero (each object's size) or more metres, "
+                         "got %r" % (request.predator_radius,))
 
 
-def simulate(request):
+def spawn_center(context, request, around):
+    """The point the school spawns around, for ``request.spawn`` (see SPAWN_KINDS), or None
+    when the core has no spawn_center (the request's parameters are then left as they are)."""
+    if "spawn_center" not in request.params:
+        return None
+    if request.spawn == 'CUSTOM':
+        return tuple(float(v) for v in request.params["spawn_center"])
+    if request.spawn == 'AUTO':
+        if around.container_center is not None:
+            return tuple(float(v) for v in around.container_center)
+        if str(request.params.get("boundary", "none")).lower() != "none":
+            return tuple(float(v) for v in request.params["boundary_center"])
+    return tuple(float(v) for v in context.scene.cursor.location)
+
+
+def prepare(context, request):
+    """Everything read from the scene before the core runs: the surroundings, and the spawn
+    centre put into the parameters. ValueError (scene untouched) on a bad reference."""
+    around = surroundings.gather(context, request)
+    centre = spawn_center(context, request, around)
+    if centre is not None:
+        request.params["spawn_center"] = centre
+        if around.container is not None and not surroundings.contains(*around.container, centre):
+            raise ValueError("the school would spawn at (%.3g, %.3g, %.3g), outside the "
+                             "container %r: set Spawn to Custom with a centre inside it"
+                             % (centre + (request.container_object,)))
+    return around
+
+
+def simulate(request, around=None):
     """Run the core; ValueError (from the core, naming the parameter) on bad parameters."""
     shoal = compat.core()
     params = shoal.SchoolParams(**request.params)
     kw = {"warmup": float(request.warmup)} if request.warmup else {}
+    if around is not None:
+        kw.update(around.core_arguments(shoal))
     traj = shoal.simulate(params, request.frame_count, fps=float(request.fps), **kw)
-    return _checked_arrays(traj, request.frame_count, shoal.BONE_COUNT)
+    arrays = _checked_arrays(traj, request.frame_count, shoal.BONE_COUNT)
+    arrays["trajectory"] = traj
+    return arrays
 
 
 def _checked_arrays(traj, frames, bone_count):
@@ -155,13 +210,26 @@ def bake_school(context, request, progress=True):
     validate(request)
     if context.mode != 'OBJECT':
         raise ValueError("baking needs Object Mode (the scene is in %s)" % context.mode)
-    arrays = simulate(request)
+    around = prepare(context, request)
+    arrays = simulate(request, around)
     t_sim = time.perf_counter() - t0
+    warnings = []
+    series = None
+    if request.metrics:
+        try:
+            series = metrics.compute(arrays["trajectory"])
+        except (ValueError, RuntimeError, KeyError) as exc:
+            warnings.append("metrics not stored: %s" % exc)
+    t_metrics = time.perf_counter() - t0 - t_sim
     clear_school(request.school_name)
     created = []
     prog = Progress(context, "baking %s" % request.school_name) if progress else None
     try:
         summary = _build(context, request, arrays, created, prog)
+        collection = bpy.data.collections[summary["collection"]]
+        _record_surroundings(collection, request, around)
+        if series is not None:
+            metrics.store(collection, series, request.frame_start)
     except BaseException:
         _remove([i for i in created if _alive(i)])
         raise
@@ -169,8 +237,27 @@ def bake_school(context, request, progress=True):
         if prog is not None:
             prog.end()
     summary["simulate_seconds"] = t_sim
+    summary["metrics_seconds"] = t_metrics
     summary["seconds"] = time.perf_counter() - t0
+    summary["warnings"] = warnings
+    summary["surroundings"] = around.describe()
+    summary["spawn_center"] = request.params.get("spawn_center")
     return summary
+
+
+def _record_surroundings(collection, request, around):
+    """What the school swam among, on its collection (for the record; not read back)."""
+    if request.obstacle_collection:
+        collection["shoal_obstacles"] = request.obstacle_collection
+    if request.container_object:
+        collection["shoal_container"] = request.container_object
+    if around.predators:
+        collection["shoal_predators"] = [name for name, _, _ in around.predators]
+    if request.goal_object:
+        collection["shoal_goal"] = request.goal_object
+    centre = request.params.get("spawn_center")
+    if centre is not None:
+        collection["shoal_spawn_center"] = [float(v) for v in centre]
 
 
 def _alive(idblock):

@@ -2,6 +2,8 @@
 
     blender -b [scene.blend] -P <path>/cli.py -- --fish N --frames START-END --fps FPS \\
         --seed S --length METRES --swimming-number SW [--body mesh|cone|none] \\
+        [--preset NAME] [--obstacles COLLECTION] [--container OBJECT] [--predator OBJECT ...] \\
+        [--goal OBJECT] [--metrics out.json] [--plot out.png] \\
         [--output out.blend] [--render still.png]
 
 <path> is the add-on's folder: where it is installed (the add-on is then enabled for this run),
@@ -9,6 +11,13 @@ or an unzipped copy. Every option may be left out: the scene's saved school sett
 range and frame rate are used instead (in a new scene: the core's defaults, frames 1 - 250 at
 24 fps). ``--frames`` and ``--fps`` also set the scene's own range and rate, so the saved file
 plays what was baked. ``--param NAME=VALUE`` sets any other parameter of shoal.SchoolParams.
+
+What the school swims among, by name in the scene (``--open`` a .blend first under the bpy
+module, which takes none on its command line): ``--obstacles COLLECTION``, ``--container
+OBJECT`` (a closed mesh), ``--predator OBJECT`` (repeatable), ``--predator-collection
+COLLECTION``, ``--goal OBJECT`` (a curve: a path; else a point). ``--preset NAME`` starts from
+one of the core's presets. ``--metrics out.json`` and ``--plot out.png`` write the school's
+metrics over time.
 
 Exit status: 0 done; 1 the bake, save or render failed (bad settings included); 2 bad
 command line; 3 the add-on or its compiled core is not usable in this Blender. Every failure
@@ -67,6 +76,16 @@ def _param(text):
     return name, int(number) if number.is_integer() and "." not in value else number
 
 
+def _vector(text):
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 3:
+        raise argparse.ArgumentTypeError("wants X,Y,Z in metres, got %r" % text)
+    return values
+
+
 def build_parser():
     p = _Parser(prog="cli.py", add_help=True,
                 description="Bake a fish school into armatures (blender -b -P cli.py -- ...)")
@@ -83,6 +102,32 @@ def build_parser():
                    help="seconds simulated before the first frame")
     p.add_argument("--param", type=_param, action="append", default=[], metavar="NAME=VALUE",
                    help="any other shoal.SchoolParams parameter (repeatable)")
+    p.add_argument("--open", metavar="SCENE.blend",
+                   help="open this .blend first (for the bpy module; with Blender, give it "
+                   "before -P)")
+    p.add_argument("--preset", metavar="NAME",
+                   help="start from one of the core's presets (schooling, milling, swarming, "
+                   "bait_ball): the parameters not given come from it")
+    p.add_argument("--obstacles", metavar="COLLECTION",
+                   help="collection whose objects the fish swim round")
+    p.add_argument("--container", metavar="OBJECT", help="closed mesh the fish stay inside")
+    p.add_argument("--predator", action="append", default=[], metavar="OBJECT",
+                   help="an animated object the fish flee (repeatable)")
+    p.add_argument("--predator-collection", metavar="COLLECTION",
+                   help="every object of this collection is a predator")
+    p.add_argument("--predator-radius", type=float, metavar="METRES",
+                   help="radius of the predators (default: each object's size)")
+    p.add_argument("--goal", metavar="OBJECT",
+                   help="a curve the school follows, or an object it heads for")
+    p.add_argument("--spawn", choices=("auto", "cursor", "custom"),
+                   help="where the school starts: the container's centre or the 3D cursor "
+                   "(auto), the 3D cursor, or --spawn-center")
+    p.add_argument("--spawn-center", type=_vector, metavar="X,Y,Z",
+                   help="point the school starts round (m); implies --spawn custom")
+    p.add_argument("--metrics", metavar="OUT.json",
+                   help="write the school's metrics over time here as JSON")
+    p.add_argument("--plot", metavar="OUT.png",
+                   help="draw the school's metrics over time to this PNG (needs matplotlib)")
     p.add_argument("--output", metavar="OUT.blend", help="save the baked scene here")
     p.add_argument("--render", metavar="STILL.png", help="render a still (Cycles, CPU) here")
     p.add_argument("--render-frame", type=int, metavar="FRAME",
@@ -155,9 +200,29 @@ def _operator_message(exc):
     return text
 
 
+def _open(path):
+    path = os.path.abspath(path)
+    if not os.path.isfile(path):
+        raise CliError(EXIT_USAGE, "--open: no file %s" % path)
+    try:
+        result = bpy.ops.wm.open_mainfile(filepath=path)
+    except RuntimeError as exc:
+        raise CliError(EXIT_FAILED, "--open: could not open %s: %s" % (path, _operator_message(exc)))
+    if 'FINISHED' not in result:
+        raise CliError(EXIT_FAILED, "--open: could not open %s" % path)
+
+
 def run(args):
+    if args.open:
+        _open(args.open)
     package = ensure_addon()
     scene = bpy.context.scene
+    if args.preset is not None:
+        presets = importlib.import_module(package.__name__ + ".compat").core().PRESETS
+        if args.preset not in presets:
+            raise CliError(EXIT_USAGE, "--preset %s: not one of %s" % (args.preset, ", ".join(presets)))
+    if args.predator_radius is not None and not args.predator_radius >= 0.0:
+        raise CliError(EXIT_USAGE, "--predator-radius must be 0 or more, got %g" % args.predator_radius)
     if args.fps is not None:
         if not args.fps > 0.0:
             raise CliError(EXIT_USAGE, "--fps must be positive, got %g" % args.fps)
@@ -175,9 +240,29 @@ def run(args):
             kw[prop] = getattr(args, option)
     if args.body is not None:
         kw["body"] = args.body.upper()
-    known = importlib.import_module(package.__name__ + ".properties").PARAM_NAMES
+    for option, prop in (("preset", "preset"), ("obstacles", "obstacle_collection"),
+                         ("container", "container_object"), ("goal", "goal_object"),
+                         ("predator_collection", "predator_collection"),
+                         ("predator_radius", "predator_radius")):
+        if getattr(args, option) is not None:
+            kw[prop] = getattr(args, option)
+    if args.predator:
+        for name in args.predator:
+            if "," in name:
+                raise CliError(EXIT_USAGE, "--predator %r: one object a --predator, and no "
+                               "commas in its name" % name)
+        kw["predator_objects"] = ", ".join(args.predator)
+    if args.spawn is not None:
+        kw["spawn"] = args.spawn.upper()
+    if args.spawn_center is not None:
+        kw["spawn_center"] = args.spawn_center
+        kw.setdefault("spawn", 'CUSTOM')
+    if args.metrics or args.plot:
+        kw["store_metrics"] = True
+    properties = importlib.import_module(package.__name__ + ".properties")
+    known = properties.PARAM_NAMES
     for name, value in args.param:
-        if name not in known or name in ("boundary", "boundary_center", "boundary_size"):
+        if name not in known or name == "boundary" or name in properties.VECTOR_NAMES:
             raise CliError(EXIT_USAGE, "--param %s: not a numeric parameter of shoal.SchoolParams"
                            % name)
         kw[name] = value
@@ -193,6 +278,18 @@ def run(args):
     first, last = coll["shoal_frame_start"], coll["shoal_frame_end"]
     print("shoal: baked school '%s': %d fish, frames %d-%d at %.6g fps" % (
         school, coll["shoal_count"], first, last, coll["shoal_fps"]), flush=True)
+    if args.metrics or args.plot:
+        metrics = importlib.import_module(package.__name__ + ".metrics")
+        print("shoal: metrics (means): %s" % metrics.summary_line(school), flush=True)
+        for path, write, what in ((args.metrics, metrics.write_json, "metrics"),
+                                  (args.plot, metrics.write_plot, "metrics plot")):
+            if not path:
+                continue
+            try:
+                written = write(school, os.path.abspath(path))
+            except (ValueError, RuntimeError, OSError) as exc:
+                raise CliError(EXIT_FAILED, "%s: %s" % (what, exc))
+            print("shoal: wrote %s %s" % (what, written), flush=True)
     if args.render:
         render = importlib.import_module(package.__name__ + ".render")
         frame = args.render_frame if args.render_frame is not None else last

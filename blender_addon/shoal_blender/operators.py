@@ -4,12 +4,55 @@
 overrides the scene's saved setting (``scene.shoal``); the others come from the scene. After a
 successful bake the values used are written back to the scene's settings, so reopening the file
 and baking again gives the same school. On bad input nothing is written anywhere.
+
+Objects and collections are given to the operator by name (operators cannot hold ID pointers):
+``obstacle_collection="Rocks"``, ``container_object="Tank"``, ``goal_object="Path"``,
+``predator_collection="Sharks"``, ``predator_objects="Shark"`` or ``"Shark, Orca"`` (names
+separated by commas); an empty string given means none. ``preset="milling"`` starts from
+``shoal.preset("milling")`` instead of the scene's settings for every parameter not given (the
+school's count, seed, body length, container and spawn point stay the scene's).
 """
 
-import bpy
-from bpy.props import EnumProperty, FloatProperty, IntProperty, StringProperty
+import os
 
-from . import bake, properties
+import bpy
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
+
+from . import bake, compat, metrics, properties
+
+#: What applying a preset leaves as it is: which fish, how many, and where they live.
+PRESET_KEEPS = ("count", "seed", "body_length", "body_length_spread") + properties.CONTAINER_NAMES \
+    + properties.SPAWN_NAMES
+
+
+_PRESET_ITEMS = []  # kept alive: Blender does not copy the strings of dynamic enum items
+
+
+def preset_items(_self=None, _context=None):
+    if not _PRESET_ITEMS:
+        _PRESET_ITEMS.extend(
+            (name, name.replace("_", " ").title(), "Settings of the core's %r preset" % name)
+            for name in compat.core().PRESETS)
+    return _PRESET_ITEMS
+
+
+def preset_values(name, keep):
+    """The parameters of ``shoal.preset(name)`` as the scene's settings take them, with the
+    ``keep`` dict's values left in place. ValueError on an unknown name."""
+    shoal = compat.core()
+    if name not in shoal.PRESETS:
+        raise ValueError("preset must be one of %s, got %r" % (", ".join(shoal.PRESETS), name))
+    values = shoal.preset(name, **{k: properties.core_value(k, v) for k, v in keep.items()}).to_dict()
+    out = {}
+    for n in properties.PARAM_NAMES:
+        v = values[n]
+        out[n] = str(v).upper() if n == "boundary" else (tuple(v) if n in properties.VECTOR_NAMES else v)
+    return out
+
+
+def split_names(text):
+    """Object names from a comma-separated string."""
+    return tuple(n.strip() for n in text.split(",") if n.strip())
 
 _SKIP = {'SKIP_SAVE'}  # the panel's scene settings, not the last call's values, are the defaults
 
@@ -27,6 +70,36 @@ _BAKE_OPTIONS = {
     "fps": FloatProperty(name="FPS", options=_SKIP, soft_min=1.0, soft_max=240.0,
                          description="Frames per second (default: the scene's frame rate)"),
     "warmup": properties.warmup_property(hard_limits=False),
+    "preset": StringProperty(
+        name="Preset", options=_SKIP,
+        description="Start from this preset of the core (schooling, milling, swarming, "
+        "bait_ball) for every parameter not given, instead of the scene's settings"),
+    "obstacle_collection": StringProperty(
+        name="Obstacles", options=_SKIP,
+        description="Name of the collection whose objects are obstacles (empty: none)"),
+    "container_object": StringProperty(
+        name="Tank", options=_SKIP,
+        description="Name of a closed mesh object the fish stay inside (empty: none)"),
+    "predator_objects": StringProperty(
+        name="Predator Objects", options=_SKIP,
+        description="Names of predator objects, separated by commas (empty: none)"),
+    "predator_collection": StringProperty(
+        name="Predators", options=_SKIP,
+        description="Name of a collection whose objects are all predators (empty: none)"),
+    "predator_radius": properties.predator_radius_property(hard_limits=False),
+    "goal_object": StringProperty(
+        name="Goal", options=_SKIP,
+        description="Name of the goal: a curve (a path) or any object (a point); empty: none"),
+    "spawn": properties.spawn_property(hard_limits=False),
+    "store_metrics": BoolProperty(
+        name="Store Metrics", default=True, options=_SKIP,
+        description="Compute the school's metrics over time and keep them with the bake"),
+}
+
+#: Operator string property -> the scene setting (a pointer) it stands for.
+_REFERENCES = {
+    "obstacle_collection": "collections", "container_object": "objects",
+    "predator_collection": "collections", "goal_object": "objects",
 }
 
 
@@ -35,12 +108,33 @@ def resolve(op, scene):
     Returns (BakeRequest, dict of scene-setting updates to apply after success)."""
     settings = scene.shoal
     given = op.properties.is_property_set
+    base = settings
+    preset = op.preset.strip() if given("preset") else ""
+    if preset:
+        keep = {n: _value(op if given(n) else settings, n) for n in PRESET_KEEPS}
+        base = _Values(preset_values(preset, keep))
     values = {}
-    for name in properties.PARAM_NAMES + ("warmup",):
-        value = getattr(op if given(name) else settings, name)
-        values[name] = tuple(value) if name in ("boundary_center", "boundary_size") else value
+    for name in properties.PARAM_NAMES:
+        values[name] = _value(op if given(name) else base, name)
+    values["warmup"] = op.warmup if given("warmup") else settings.warmup
     params = {n: properties.core_value(n, values[n]) for n in properties.PARAM_NAMES}
     updates = dict(values)
+    refs = {}
+    for name in _REFERENCES:
+        if given(name):
+            refs[name] = getattr(op, name).strip()
+        else:
+            pointer = getattr(settings, name)
+            refs[name] = pointer.name if pointer is not None else ""
+    if given("predator_objects"):
+        predators = split_names(op.predator_objects)
+    else:
+        predators = properties.predator_names(settings)
+    spawn = op.spawn if given("spawn") else ('CUSTOM' if given("spawn_center") else settings.spawn)
+    radius = op.predator_radius if given("predator_radius") else settings.predator_radius
+    store = op.store_metrics if given("store_metrics") else settings.store_metrics
+    updates.update(refs, predator_objects=predators, spawn=spawn, predator_radius=radius,
+                   store_metrics=store)
     school = op.school_name if given("school_name") else settings.school_name
     body = op.body if given("body") else settings.body
     if given("body_object"):
@@ -61,14 +155,37 @@ def resolve(op, scene):
     else:
         fps = properties.scene_fps(scene, settings)
     request = bake.BakeRequest(params, start, end, fps, school_name=school, body=body,
-                               body_object=body_object, warmup=values["warmup"])
+                               body_object=body_object, warmup=values["warmup"],
+                               predator_objects=predators, predator_radius=radius,
+                               spawn=spawn, metrics=store, **refs)
     return request, updates
+
+
+class _Values:
+    """Attribute access to a dict (preset values standing in for the scene's settings)."""
+
+    def __init__(self, values):
+        self.__dict__.update(values)
+
+
+def _value(source, name):
+    value = getattr(source, name)
+    return tuple(value) if name in properties.VECTOR_NAMES else value
 
 
 def apply_updates(scene, updates, body_object):
     settings = scene.shoal
     for name, value in updates.items():
-        setattr(settings, name, value)
+        if name in _REFERENCES:
+            setattr(settings, name, getattr(bpy.data, _REFERENCES[name]).get(value) if value else None)
+        elif name == "predator_objects":
+            if properties.predator_names(settings) != tuple(value):
+                settings.predator_objects.clear()
+                for n in value:
+                    settings.predator_objects.add().object = bpy.data.objects.get(n)
+                settings.predator_index = 0
+        else:
+            setattr(settings, name, value)
     if updates.get("body") == 'OBJECT' and body_object:
         settings.body_object = bpy.data.objects.get(body_object)
 
@@ -86,10 +203,17 @@ def _execute_bake(self, context):
         return {'CANCELLED'}
     apply_updates(scene, updates, request.body_object)
     # Show the values used in the Adjust Last Operation panel (a redo then bakes them again).
-    for name in properties.PARAM_NAMES + ("warmup", "school_name", "body"):
+    for name in properties.PARAM_NAMES + ("warmup", "school_name", "body", "spawn",
+                                          "predator_radius", "store_metrics") + tuple(_REFERENCES):
         setattr(self, name, updates[name])
-    self.report({'INFO'}, "Shoal: baked %d fish x %d frames into '%s' (%d keys, %.2f s)" % (
-        summary["fish"], summary["frames"], summary["collection"], summary["keys"],
+    self.predator_objects = ", ".join(updates["predator_objects"])
+    if self.properties.is_property_set("preset"):
+        self.preset = ""  # its values are now the scene's, and shown above
+    for warning in summary["warnings"]:
+        self.report({'WARNING'}, "Shoal: %s" % warning)
+    around = (" among %s" % summary["surroundings"]) if summary["surroundings"] else ""
+    self.report({'INFO'}, "Shoal: baked %d fish x %d frames into '%s'%s (%d keys, %.2f s)" % (
+        summary["fish"], summary["frames"], summary["collection"], around, summary["keys"],
         summary["seconds"]))
     return {'FINISHED'}
 
@@ -135,7 +259,159 @@ class SHOAL_OT_clear_school(bpy.types.Operator):
         return {'FINISHED'}
 
 
-CLASSES = (SHOAL_OT_bake_school, SHOAL_OT_clear_school)
+class SHOAL_OT_apply_preset(bpy.types.Operator):
+    """Set the school's behaviour from one of the core's presets (keeps the number of fish, the
+    seed, the body length and the container)"""
+
+    bl_idname = "shoal.apply_preset"
+    bl_label = "Apply Preset"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    name: EnumProperty(name="Preset", items=preset_items,
+                       description="Which of the core's presets")
+    keep_school: BoolProperty(
+        name="Keep School", default=True,
+        description="Keep the number of fish, the seed, the body length and spread, the "
+        "container and the spawn point; off: every parameter from the preset")
+
+    def execute(self, context):
+        settings = context.scene.shoal
+        keep = {n: _value(settings, n) for n in PRESET_KEEPS} if self.keep_school else {}
+        try:
+            values = preset_values(self.name, keep)
+        except ValueError as exc:
+            self.report({'ERROR'}, "Shoal: %s" % exc)
+            return {'CANCELLED'}
+        for name, value in values.items():
+            setattr(settings, name, value)
+        self.report({'INFO'}, "Shoal: settings from the '%s' preset" % self.name)
+        return {'FINISHED'}
+
+
+class SHOAL_MT_presets(bpy.types.Menu):
+    """The core's presets: each sets the school's behaviour"""
+
+    bl_idname = "SHOAL_MT_presets"
+    bl_label = "Presets"
+
+    def draw(self, _context):
+        layout = self.layout
+        for name, label, _ in preset_items():
+            layout.operator("shoal.apply_preset", text=label).name = name
+
+
+class SHOAL_OT_predator_add(bpy.types.Operator):
+    """Add the selected objects to the predators (or an empty slot if none is selected)"""
+
+    bl_idname = "shoal.predator_add"
+    bl_label = "Add Predators"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    def execute(self, context):
+        settings = context.scene.shoal
+        listed = set(properties.predator_names(settings))
+        picked = [o for o in getattr(context, "selected_objects", None) or ()
+                  if o.get(bake.TAG) is None and o.name not in listed]
+        if not picked:
+            settings.predator_objects.add()
+        for obj in picked:
+            settings.predator_objects.add().object = obj
+        settings.predator_index = len(settings.predator_objects) - 1
+        return {'FINISHED'}
+
+
+class SHOAL_OT_predator_remove(bpy.types.Operator):
+    """Remove the active entry from the predators"""
+
+    bl_idname = "shoal.predator_remove"
+    bl_label = "Remove Predator"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return len(context.scene.shoal.predator_objects) > 0
+
+    def execute(self, context):
+        settings = context.scene.shoal
+        index = min(settings.predator_index, len(settings.predator_objects) - 1)
+        settings.predator_objects.remove(index)
+        settings.predator_index = max(0, index - 1)
+        return {'FINISHED'}
+
+
+class _SaveMetrics:
+    """Shared by the two metrics exports: a path (default: next to the .blend), a school."""
+
+    extension = ""
+
+    filepath: StringProperty(name="File", subtype='FILE_PATH', options=_SKIP,
+                             description="Where to write (default: next to the .blend, "
+                             "<school>_metrics)")
+    school_name: StringProperty(name="School", options=_SKIP,
+                                description="Baked school (default: the scene's setting)")
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene is not None
+
+    def _school(self, context):
+        given = self.properties.is_property_set("school_name")
+        return self.school_name if given else context.scene.shoal.school_name
+
+    def invoke(self, context, _event):
+        if not self.filepath:
+            self.filepath = metrics.default_path(self._school(context), self.extension) or (
+                "%s_metrics.%s" % (bpy.path.clean_name(self._school(context)), self.extension))
+        context.window_manager.fileselect_add(self)
+        return {'RUNNING_MODAL'}
+
+    def execute(self, context):
+        school = self._school(context)
+        path = self.filepath or metrics.default_path(school, self.extension)
+        if not path:
+            self.report({'ERROR'}, "Shoal: the .blend is not saved yet: save it or give a "
+                        "filepath for the metrics")
+            return {'CANCELLED'}
+        if not os.path.splitext(path)[1]:
+            path += "." + self.extension
+        try:
+            written = self.write(school, path)
+        except (ValueError, RuntimeError, OSError) as exc:
+            self.report({'ERROR'}, "Shoal: %s" % exc)
+            return {'CANCELLED'}
+        self.report({'INFO'}, "Shoal: metrics of '%s' written to %s" % (school, written))
+        return {'FINISHED'}
+
+
+class SHOAL_OT_save_metrics_plot(_SaveMetrics, bpy.types.Operator):
+    """Draw the baked school's metrics over time (polarization, milling, nearest neighbour,
+    speed, tail beat) to a PNG, next to the .blend or where chosen"""
+
+    bl_idname = "shoal.save_metrics_plot"
+    bl_label = "Save Metrics Plot"
+    extension = "png"
+    filter_glob: StringProperty(default="*.png", options={'HIDDEN', 'SKIP_SAVE'})
+
+    def write(self, school, path):
+        return metrics.write_plot(school, path)
+
+
+class SHOAL_OT_save_metrics_json(_SaveMetrics, bpy.types.Operator):
+    """Write the baked school's metrics over time to a JSON file, next to the .blend or where
+    chosen"""
+
+    bl_idname = "shoal.save_metrics_json"
+    bl_label = "Save Metrics JSON"
+    extension = "json"
+    filter_glob: StringProperty(default="*.json", options={'HIDDEN', 'SKIP_SAVE'})
+
+    def write(self, school, path):
+        return metrics.write_json(school, path)
+
+
+CLASSES = (SHOAL_OT_bake_school, SHOAL_OT_clear_school, SHOAL_OT_apply_preset, SHOAL_MT_presets,
+           SHOAL_OT_predator_add, SHOAL_OT_predator_remove, SHOAL_OT_save_metrics_plot,
+           SHOAL_OT_save_metrics_json)
 
 
 def register():

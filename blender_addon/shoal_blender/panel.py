@@ -1,8 +1,9 @@
-"""The "Shoal" tab of the 3D View's sidebar: the scene's school settings and the two buttons."""
+"""The "Shoal" tab of the 3D View's sidebar: the scene's school settings, the presets menu, the
+bake and clear buttons, what the school swims among, and the last bake's metrics."""
 
 import bpy
 
-from . import bake, properties
+from . import bake, metrics, properties
 
 #: Shown in the main panel; every other parameter of the core is under "Behaviour".
 MAIN_PARAMS = ("count", "seed", "body_length", "body_length_spread", "swimming_number")
@@ -21,6 +22,7 @@ class SHOAL_PT_school(bpy.types.Panel):
         layout.use_property_decorate = False
         settings = context.scene.shoal
         layout.prop(settings, "school_name")
+        layout.menu("SHOAL_MT_presets", icon='PRESET')
         col = layout.column(align=True)
         col.use_property_split = False  # full names inside the fields: the sidebar is narrow
         for name in MAIN_PARAMS:
@@ -82,7 +84,8 @@ class SHOAL_PT_behaviour(bpy.types.Panel):
         col = layout.column(align=True)
         col.use_property_split = False
         for name in properties.PARAM_NAMES:
-            if name not in MAIN_PARAMS and name not in properties.CONTAINER_NAMES:
+            if (name not in MAIN_PARAMS and name not in properties.CONTAINER_NAMES
+                    and name not in properties.SPAWN_NAMES):
                 col.prop(settings, name)
 
 
@@ -95,23 +98,89 @@ class SHOAL_PT_container(bpy.types.Panel):
     bl_parent_id = "SHOAL_PT_school"
     bl_options = {'DEFAULT_CLOSED'}
 
-    @classmethod
-    def poll(cls, _context):
-        return bool(properties.CONTAINER_NAMES)
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        settings = context.scene.shoal
+        layout.prop(settings, "container_object")
+        if properties.CONTAINER_NAMES:
+            layout.prop(settings, "boundary")
+            col = layout.column()
+            col.enabled = settings.boundary != 'NONE'
+            col.prop(settings, "boundary_center")
+            col.prop(settings, "boundary_size")
+        layout.prop(settings, "spawn")
+        if properties.SPAWN_NAMES:
+            row = layout.row()
+            row.enabled = settings.spawn == 'CUSTOM'
+            row.prop(settings, "spawn_center")
+
+
+class SHOAL_UL_predators(bpy.types.UIList):
+    def draw_item(self, _context, layout, _data, item, _icon, _active_data, _active_prop,
+                  _index=0, _flt_flag=0):
+        layout.prop(item, "object", text="", emboss=True)
+
+
+class SHOAL_PT_surroundings(bpy.types.Panel):
+    bl_label = "Surroundings"
+    bl_idname = "SHOAL_PT_surroundings"
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Shoal"
+    bl_parent_id = "SHOAL_PT_school"
+    bl_options = {'DEFAULT_CLOSED'}
 
     def draw(self, context):
         layout = self.layout
         layout.use_property_split = True
         layout.use_property_decorate = False
         settings = context.scene.shoal
-        layout.prop(settings, "boundary")
-        col = layout.column()
-        col.enabled = settings.boundary != 'NONE'
-        col.prop(settings, "boundary_center")
-        col.prop(settings, "boundary_size")
+        layout.prop(settings, "obstacle_collection", icon='OUTLINER_COLLECTION')
+        layout.prop(settings, "goal_object")
+        layout.separator()
+        layout.prop(settings, "predator_collection", icon='OUTLINER_COLLECTION')
+        layout.label(text="Predator Objects:")
+        row = layout.row()
+        row.template_list("SHOAL_UL_predators", "", settings, "predator_objects", settings,
+                          "predator_index", rows=2)
+        col = row.column(align=True)
+        col.operator("shoal.predator_add", text="", icon='ADD')
+        col.operator("shoal.predator_remove", text="", icon='REMOVE')
+        layout.prop(settings, "predator_radius")
 
 
-CLASSES = (SHOAL_PT_school, SHOAL_PT_frames, SHOAL_PT_behaviour, SHOAL_PT_container)
+class SHOAL_PT_metrics(bpy.types.Panel):
+    bl_label = "Metrics"
+    bl_idname = "SHOAL_PT_metrics"
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Shoal"
+    bl_parent_id = "SHOAL_PT_school"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        layout = self.layout
+        settings = context.scene.shoal
+        layout.prop(settings, "store_metrics")
+        school = settings.school_name
+        mean = metrics.means(school)
+        if not mean:
+            layout.label(text="No metrics stored for '%s'" % school, icon='INFO')
+            return
+        col = layout.column(align=True)
+        col.label(text="Means over the bake of '%s':" % school)
+        for key, label, unit in metrics.SERIES:
+            if key in mean:
+                col.label(text="%s: %.3g %s" % (label, mean[key], unit))
+        row = layout.row(align=True)
+        row.operator("shoal.save_metrics_plot", text="Save Plot", icon='GRAPH')
+        row.operator("shoal.save_metrics_json", text="Save JSON", icon='FILE_TEXT')
+
+
+CLASSES = (SHOAL_PT_school, SHOAL_PT_frames, SHOAL_PT_behaviour, SHOAL_PT_container,
+           SHOAL_UL_predators, SHOAL_PT_surroundings, SHOAL_PT_metrics)
 
 
 def register():

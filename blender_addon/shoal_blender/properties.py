@@ -12,8 +12,8 @@ step with the core. Two flavours:
 
 import bpy
 import numpy as np
-from bpy.props import (BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty,
-                       IntProperty, PointerProperty, StringProperty)
+from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
+                       FloatVectorProperty, IntProperty, PointerProperty, StringProperty)
 
 from . import compat
 
@@ -136,7 +136,11 @@ BOUNDARY_ITEMS = (
 #: The container parameters of SchoolParams, which are not scalars and so not in fields().
 CONTAINER_NAMES = tuple(n for n in ("boundary", "boundary_center", "boundary_size")
                         if n in _CORE_DEFAULTS)
-PARAM_NAMES = tuple(f.name for f in FIELDS) + CONTAINER_NAMES
+#: The point the school spawns around (a 3-vector, not in fields() either).
+SPAWN_NAMES = tuple(n for n in ("spawn_center",) if n in _CORE_DEFAULTS)
+#: Every parameter that is not a scalar of fields().
+VECTOR_NAMES = tuple(n for n in CONTAINER_NAMES + SPAWN_NAMES if n != "boundary")
+PARAM_NAMES = tuple(f.name for f in FIELDS) + CONTAINER_NAMES + SPAWN_NAMES
 
 
 def _container_annotations(hard_limits):
@@ -161,9 +165,22 @@ def _container_annotations(hard_limits):
     }
 
 
+def _spawn_annotations(hard_limits):
+    if not SPAWN_NAMES:
+        return {}
+    opts = {} if hard_limits else {"options": {'SKIP_SAVE'}}
+    return {
+        "spawn_center": FloatVectorProperty(
+            name="Spawn Centre", size=3, subtype='TRANSLATION', unit='LENGTH',
+            default=tuple(_CORE_DEFAULTS["spawn_center"]),
+            description="Point the school spawns around when Spawn is Custom (m)", **opts),
+    }
+
+
 def param_annotations(hard_limits):
     ann = {f.name: make_property(f, hard_limits) for f in FIELDS}
     ann.update(_container_annotations(hard_limits))
+    ann.update(_spawn_annotations(hard_limits))
     return ann
 
 
@@ -177,7 +194,7 @@ def core_value(name, value):
     """A property's value as SchoolParams takes it."""
     if name == "boundary":
         return value.lower()
-    if name in ("boundary_center", "boundary_size"):
+    if name in VECTOR_NAMES:
         return tuple(_shortest(v) for v in value)
     if isinstance(value, float):
         return _shortest(value)
@@ -194,6 +211,76 @@ def warmup_property(hard_limits):
 
 def _poll_body_object(_self, obj):
     return obj.type == 'MESH' and obj.get("shoal_school") is None
+
+
+def _poll_own_object(_self, obj):
+    return obj.get("shoal_school") is None
+
+
+def _poll_own_collection(_self, coll):
+    return coll.get("shoal_school") is None
+
+
+SPAWN_ITEMS = (
+    ('AUTO', "Container or Cursor", "The container object's centre, else the box or sphere "
+     "container's centre, else the 3D cursor"),
+    ('CURSOR', "3D Cursor", "The 3D cursor"),
+    ('CUSTOM', "Custom", "The Spawn Centre below"),
+)
+
+
+class ShoalObjectRef(bpy.types.PropertyGroup):
+    """One object in a list of objects (the predators)."""
+
+    object: PointerProperty(name="Object", type=bpy.types.Object, poll=_poll_own_object,
+                            description="A predator: its animated path is read frame by frame")
+
+
+def predator_radius_property(hard_limits):
+    limits = dict(min=0.0, max=1e6) if hard_limits else {"options": {'SKIP_SAVE'}}
+    return FloatProperty(
+        name="Predator Radius", default=0.0, soft_min=0.0, soft_max=10.0, subtype='DISTANCE',
+        unit='LENGTH', precision=3,
+        description="Radius of each predator's body (m); 0: from each object's size (half its "
+        "largest dimension; an object's own 'shoal_radius' property always wins)", **limits)
+
+
+def spawn_property(hard_limits):
+    opts = {} if hard_limits else {"options": {'SKIP_SAVE'}}
+    return EnumProperty(name="Spawn", items=SPAWN_ITEMS, default='AUTO',
+                        description="Where the school starts", **opts)
+
+
+def _surroundings_annotations():
+    return {
+        "obstacle_collection": PointerProperty(
+            name="Obstacles", type=bpy.types.Collection, poll=_poll_own_collection,
+            description="The objects of this collection (and of its children) are obstacles "
+            "the fish swim round: evaluated, in world space at bake time"),
+        "container_object": PointerProperty(
+            name="Tank", type=bpy.types.Object, poll=_poll_body_object,
+            description="A closed mesh the fish stay inside (evaluated, world space at bake "
+            "time)"),
+        "predator_collection": PointerProperty(
+            name="Predators", type=bpy.types.Collection, poll=_poll_own_collection,
+            description="Every object of this collection is a predator: its animated path is "
+            "read frame by frame"),
+        "predator_objects": CollectionProperty(
+            name="Predator Objects", type=ShoalObjectRef,
+            description="Objects that are predators: their animated paths are read frame by "
+            "frame"),
+        "predator_index": IntProperty(name="Active Predator", default=0, min=0),
+        "predator_radius": predator_radius_property(hard_limits=True),
+        "goal_object": PointerProperty(
+            name="Goal", type=bpy.types.Object, poll=_poll_own_object,
+            description="A curve: a path the school follows (cyclic curves loop); any other "
+            "object: a target point at its location"),
+        "spawn": spawn_property(hard_limits=True),
+        "store_metrics": BoolProperty(
+            name="Store Metrics", default=True,
+            description="After a bake, compute the school's metrics over time (polarization, "
+            "milling, nearest neighbour, speed, tail beat) and keep them with the bake"),
+    }
 
 
 def _settings_annotations():
@@ -221,6 +308,7 @@ def _settings_annotations():
                              description="Frames per second of the simulation (one key a frame)"),
         "warmup": warmup_property(hard_limits=True),
     }
+    ann.update(_surroundings_annotations())
     ann.update(param_annotations(hard_limits=True))
     return ann
 
@@ -243,7 +331,12 @@ def scene_fps(scene, settings):
     return settings.fps
 
 
-CLASSES = (ShoalSettings,)
+def predator_names(settings):
+    """Names of the listed predator objects (empty slots left out), in list order."""
+    return tuple(item.object.name for item in settings.predator_objects if item.object is not None)
+
+
+CLASSES = (ShoalObjectRef, ShoalSettings)
 
 
 def register():
