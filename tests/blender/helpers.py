@@ -54,9 +54,11 @@ def snapshot():
     for attr in ("objects", "meshes", "armatures", "actions", "materials", "collections",
                  "cameras", "lights", "worlds", "scenes"):
         state[attr] = sorted((i.name, i.users) for i in getattr(bpy.data, attr))
+    state["collection_flags"] = sorted((c.name, c.hide_viewport, c.hide_render)
+                                       for c in bpy.data.collections)
     scene = bpy.context.scene
     state["frames"] = (scene.frame_start, scene.frame_end, scene.frame_current,
-                       scene.render.fps, scene.render.fps_base)
+                       scene.frame_subframe, scene.render.fps, scene.render.fps_base)
     settings = scene.shoal
     state["settings"] = {p.identifier: _plain(getattr(settings, p.identifier))
                          for p in settings.bl_rna.properties if p.identifier != "rna_type"}
@@ -168,3 +170,97 @@ def tracebacks(text):
             if line and not line.startswith(" "):
                 current = None
     return ["\n".join(b) for b in blocks]
+
+
+# ---------------------------------------------------------------------------------------------
+# Scenes to swim among, and checks of what was baked
+
+def box_faces(lo, hi):
+    """The 8 corners and 6 quads (outward) of the box from ``lo`` to ``hi``."""
+    (x0, y0, z0), (x1, y1, z1) = lo, hi
+    verts = [(x0, y0, z0), (x1, y0, z0), (x1, y1, z0), (x0, y1, z0),
+             (x0, y0, z1), (x1, y0, z1), (x1, y1, z1), (x0, y1, z1)]
+    faces = [(0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)]
+    return verts, faces
+
+
+def box_triangles(lo, hi):
+    """The box's 12 triangles, (12, 3, 3)."""
+    verts, faces = box_faces(lo, hi)
+    v = np.array(verts, dtype=np.float64)
+    return np.array([[v[q[0]], v[q[k]], v[q[k + 1]]] for q in faces for k in (1, 2)])
+
+
+def mesh_object(name, boxes, collection=None, faces=None, verts=None):
+    """A mesh object made of closed boxes ((lo, hi) pairs), or of ``verts`` and ``faces``,
+    linked to ``collection`` (default: the scene's)."""
+    all_verts, all_faces = list(verts or []), list(faces or [])
+    for lo, hi in boxes:
+        v, f = box_faces(lo, hi)
+        all_faces += [tuple(i + len(all_verts) for i in q) for q in f]
+        all_verts += v
+    mesh = bpy.data.meshes.new(name)
+    mesh.from_pydata(all_verts, [], all_faces)
+    mesh.update()
+    obj = bpy.data.objects.new(name, mesh)
+    (collection or bpy.context.scene.collection).objects.link(obj)
+    return obj
+
+
+def new_collection(name):
+    coll = bpy.data.collections.new(name)
+    bpy.context.scene.collection.children.link(coll)
+    return coll
+
+
+def empty_object(name, location=(0.0, 0.0, 0.0)):
+    obj = bpy.data.objects.new(name, None)
+    obj.location = location
+    bpy.context.scene.collection.objects.link(obj)
+    return obj
+
+
+def action_fcurves(action):
+    if bpy.app.version < (4, 4, 0):
+        return list(action.fcurves)
+    return [fc for layer in action.layers for strip in layer.strips
+            for bag in strip.channelbags for fc in bag.fcurves]
+
+
+def baked_locations(school="Shoal"):
+    """(F, N, 3) every fish's keyed location, read back from its Action's F-curves."""
+    out = []
+    for obj in fish_objects(school):
+        curves = {(fc.data_path, fc.array_index): fc
+                  for fc in action_fcurves(obj.animation_data.action)}
+        cols = []
+        for k in range(3):
+            fc = curves[("location", k)]
+            co = np.empty(2 * len(fc.keyframe_points), dtype=np.float32)
+            fc.keyframe_points.foreach_get("co", co)
+            cols.append(co[1::2])
+        out.append(np.stack(cols, axis=1))
+    return np.stack(out, axis=1).astype(np.float64)
+
+
+def segments_crossing(p0, p1, triangles, chunk=4096):
+    """Which segments p0[i] -> p1[i] cross any of ``triangles`` (T, 3, 3): Moller-Trumbore,
+    end points included. Returns a bool array of len(p0)."""
+    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
+    e1, e2 = b - a, c - a
+    out = np.zeros(len(p0), dtype=bool)
+    for s in range(0, len(p0), chunk):
+        o = p0[s:s + chunk, None, :]
+        d = p1[s:s + chunk, None, :] - o
+        pv = np.cross(d, e2[None])
+        det = np.einsum("stk,tk->st", pv, e1)
+        ok = np.abs(det) > 1e-12
+        inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+        tv = o - a[None]
+        u = np.einsum("stk,stk->st", tv, pv) * inv
+        q = np.cross(tv, e1[None])
+        v = np.einsum("stk,stk->st", q, d) * inv
+        t = np.einsum("stk,tk->st", q, e2) * inv
+        hit = ok & (u >= 0.0) & (v >= 0.0) & (u + v <= 1.0) & (t >= 0.0) & (t <= 1.0)
+        out[s:s + chunk] = hit.any(axis=1)
+    return out

@@ -22,7 +22,8 @@ BAD = [
 
 
 def _ids(case):
-    return ",".join("%s=%s" % kv for kv in case[0].items())
+    return ",".join("%s=%s" % (k, v if not isinstance(v, tuple) else "xyz")
+                    for k, v in case[0].items())
 
 
 @pytest.mark.parametrize("kw,named", BAD, ids=[_ids(c) for c in BAD])
@@ -80,3 +81,83 @@ def test_execute_reports_error_and_returns_cancelled(scene):
 
 def test_clear_of_an_unknown_school_is_cancelled(scene):
     assert bpy.ops.shoal.clear_school(school_name="Nothing") == {'CANCELLED'}
+
+
+# ---------------------------------------------------------------------------------------------
+# Bad references to what the school swims among: the same ERROR, CANCELLED, scene untouched.
+
+def _referenced_scene():
+    """Objects to refer to: an empty, an open plane, an empty collection, a collection holding
+    only an empty, a curve without splines, an animated predator and a closed tank."""
+    helpers.empty_object("Marker", (1.0, 2.0, 3.0))
+    helpers.mesh_object("Plane", [], verts=[(-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)],
+                        faces=[(0, 1, 2, 3)])
+    helpers.new_collection("Nothing")
+    helpers.new_collection("Empties").objects.link(bpy.data.objects.new("Lone", None))
+    curve = bpy.data.objects.new("Bare", bpy.data.curves.new("Bare", 'CURVE'))
+    bpy.context.scene.collection.objects.link(curve)
+    shark = helpers.empty_object("Shark")
+    for frame, x in ((1, -2.0), (12, 2.0)):
+        shark.location = (x, 0.0, 0.0)
+        shark.keyframe_insert("location", frame=frame)
+    tank = helpers.mesh_object("Tank", [((-1, -1, -1), (1, 1, 1))])
+    tank.location = (20.0, 0.0, 0.0)
+    bpy.context.scene.frame_set(7)
+    bpy.context.view_layer.update()
+
+
+BAD_REFERENCES = [
+    (dict(obstacle_collection="Rocks"), "no collection named 'Rocks'"),
+    (dict(obstacle_collection="Nothing"), "holds no mesh objects"),
+    (dict(obstacle_collection="Empties"), "holds no mesh objects"),
+    (dict(container_object="Marker"), "must be a closed mesh, got an empty"),
+    (dict(container_object="Plane"), "not a closed mesh"),
+    (dict(container_object="Tub"), "no object named 'Tub'"),
+    (dict(predator_objects="Shark, Orca"), "no object named 'Orca'"),
+    (dict(predator_collection="Pod"), "no collection named 'Pod'"),
+    (dict(predator_collection="Nothing"), "holds no objects"),
+    (dict(predator_radius=-1.0), "predator_radius"),
+    (dict(goal_object="Reef"), "no object named 'Reef'"),
+    (dict(goal_object="Bare"), "curve without splines"),
+    (dict(preset="shoaling"), "preset must be one of"),
+    # Read after the predator's path: the current frame must be back where it was.
+    (dict(predator_objects="Shark", container_object="Tank", spawn='CUSTOM',
+          spawn_center=(0.0, 0.0, 0.0)), "outside the container 'Tank'"),
+]
+
+
+@pytest.mark.parametrize("kw,says", BAD_REFERENCES, ids=[_ids(c) for c in BAD_REFERENCES])
+def test_bad_references_leave_the_scene_untouched(scene, kw, says):
+    _referenced_scene()
+    before = helpers.snapshot()
+    with pytest.raises(RuntimeError) as err:
+        bpy.ops.shoal.bake_school(count=3, frame_start=1, frame_end=12, body='NONE', **kw)
+    assert says in str(err.value), str(err.value)
+    assert helpers.snapshot() == before
+    assert "Shoal" not in bpy.data.collections
+
+
+def test_a_failed_bake_after_reading_predators_keeps_the_previous_bake(scene):
+    """Schools are disabled in the viewport while predators' paths are read (so they are not
+    evaluated every frame): a bake failing after that leaves them as they were."""
+    assert bpy.ops.shoal.bake_school(count=3, frame_start=1, frame_end=12, body='MESH') == {'FINISHED'}
+    _referenced_scene()
+    before = helpers.snapshot()
+    with pytest.raises(RuntimeError, match="outside the container"):
+        bpy.ops.shoal.bake_school(count=3, frame_start=1, frame_end=12, predator_objects="Shark",
+                                  container_object="Tank", spawn='CUSTOM')
+    assert helpers.snapshot() == before
+    assert not bpy.data.collections["Shoal"].hide_viewport
+
+
+def test_a_school_is_not_an_obstacle_nor_a_predator(scene):
+    assert bpy.ops.shoal.bake_school(count=3, frame_start=1, frame_end=6, body='CONE') == {'FINISHED'}
+    before = helpers.snapshot()
+    for kw, says in ((dict(obstacle_collection="Shoal"), "is a baked school"),
+                     (dict(predator_objects="Shoal_000"), "belongs to a baked school"),
+                     (dict(container_object="Shoal_000_body"), "belongs to a baked school"),
+                     (dict(goal_object="Shoal_001"), "belongs to a baked school")):
+        with pytest.raises(RuntimeError) as err:
+            bpy.ops.shoal.bake_school(school_name="Other", count=3, frame_start=1, frame_end=6, **kw)
+        assert says in str(err.value), (kw, str(err.value))
+        assert helpers.snapshot() == before

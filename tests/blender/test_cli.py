@@ -1,5 +1,6 @@
 """The background command line: its outputs and its exit codes, run as its own Blender."""
 
+import json
 import os
 
 import bpy
@@ -68,3 +69,72 @@ def test_errors_exit_non_zero_with_one_line(cli, args, status, says, tmp_path):
     assert r.returncode == status, r.stdout + r.stderr
     assert len(errors(r)) == 1 and says in errors(r)[0], r.stderr
     assert not out.exists()
+
+
+# ---------------------------------------------------------------------------------------------
+# What the school swims among, presets and metrics
+
+def _surroundings_blend(path):
+    """A scene with a rock collection, an animated shark, a target and a tank, saved."""
+    h = helpers
+    bpy.ops.wm.read_homefile(use_empty=True)
+    rocks = h.new_collection("Rocks")
+    h.mesh_object("Rock", [((1.0, -0.4, -0.4), (1.4, 0.4, 0.4))], rocks)
+    shark = h.empty_object("Shark")
+    shark["shoal_radius"] = 0.1
+    for frame, x in ((1, -3.0), (48, 3.0)):
+        shark.location = (x, 0.0, 0.0)
+        shark.keyframe_insert("location", frame=frame)
+    h.empty_object("Target", (2.5, 1.0, 0.0))
+    tank = h.mesh_object("Tank", [((-1, -1, -1), (1, 1, 1))])
+    tank.scale = (3.0, 3.0, 3.0)
+    bpy.context.scene.frame_start, bpy.context.scene.frame_end = 1, 48
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+
+
+def test_surroundings_preset_and_metrics(cli, core, tmp_path):
+    blend, out = tmp_path / "pond.blend", tmp_path / "baked.blend"
+    js, png = tmp_path / "m" / "metrics.json", tmp_path / "m" / "metrics.png"
+    _surroundings_blend(blend)
+    r = helpers.run_blender(cli, ["--open", blend, "--fish", 12, "--preset", "bait_ball",
+                                  "--obstacles", "Rocks", "--predator", "Shark",
+                                  "--goal", "Target", "--container", "Tank", "--body", "none",
+                                  "--metrics", js, "--plot", png, "--output", out])
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "shoal: wrote metrics %s" % js in r.stdout, r.stdout
+    assert "shoal: wrote metrics plot %s" % png in r.stdout, r.stdout
+    assert "polarization" in r.stdout
+    with open(png, "rb") as f:
+        assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+    doc = json.loads(js.read_text())
+    assert doc["fish"] == 12 and (doc["frame_start"], doc["frame_end"]) == (1, 48)
+    series = doc["series"]
+    assert all(len(series[k]) == 48 for k in ("polarization", "milling", "nearest_neighbour_L",
+                                               "speed_L_per_s", "tail_beat_frequency_hz"))
+    assert all(0.0 <= v <= 1.0 for v in series["polarization"] + series["milling"])
+    assert all(v > 0.0 for v in series["nearest_neighbour_L"] + series["speed_L_per_s"])
+    bpy.ops.wm.open_mainfile(filepath=str(out))
+    s = bpy.context.scene.shoal
+    want = core.preset("bait_ball")
+    assert s.count == 12 and s.optimal_distance == pytest.approx(want.optimal_distance)
+    assert s.obstacle_collection.name == "Rocks" and s.container_object.name == "Tank"
+    assert [i.object.name for i in s.predator_objects] == ["Shark"]
+    assert s.goal_object.name == "Target"
+    coll = bpy.data.collections["Shoal"]
+    assert list(coll["shoal_predators"]) == ["Shark"] and coll["shoal_container"] == "Tank"
+    assert len(coll["shoal_metrics"]["polarization"]) == 48
+
+
+@pytest.mark.parametrize("args,status,says", [
+    (["--obstacles", "Nope"], 1, "no collection named 'Nope'"),
+    (["--container", "Camera"], 1, "must be a closed mesh, got a camera"),
+    (["--predator", "Ghost"], 1, "no object named 'Ghost'"),
+    (["--preset", "shoaling"], 2, "--preset shoaling"),
+])
+def test_bad_references_exit_non_zero_with_one_line(cli, args, status, says, tmp_path):
+    out, js = tmp_path / "never.blend", tmp_path / "never.json"
+    r = helpers.run_blender(cli, args + ["--fish", 3, "--frames", "1-6", "--metrics", js,
+                                         "--output", out])
+    assert r.returncode == status, r.stdout + r.stderr
+    assert len(errors(r)) == 1 and says in errors(r)[0], r.stderr
+    assert not out.exists() and not js.exists()

@@ -1,0 +1,131 @@
+"""The sidebar panels and the presets menu, drawn into a recording layout (background mode has
+no UI to draw into): every property they show exists, every button runs a registered
+operator, and the presets menu lists the core's presets, each setting the scene from it."""
+
+import bpy
+import pytest
+
+PANELS = ("SHOAL_PT_school", "SHOAL_PT_frames", "SHOAL_PT_behaviour", "SHOAL_PT_container",
+          "SHOAL_PT_surroundings", "SHOAL_PT_metrics")
+
+
+class Layout:
+    """Records what a draw function puts in the layout; any attribute set is accepted."""
+
+    def __init__(self, log):
+        self.__dict__["log"] = log
+
+    def __setattr__(self, name, value):
+        self.__dict__[name] = value
+
+    def _sub(self, *_args, **_kw):
+        return Layout(self.log)
+
+    row = column = box = split = column_flow = grid_flow = _sub
+
+    def prop(self, data, name, **_kw):
+        self.log.append(("prop", data, name))
+
+    def operator(self, idname, **_kw):
+        props = Properties()
+        self.log.append(("operator", idname, props))
+        return props
+
+    def menu(self, idname, **_kw):
+        self.log.append(("menu", idname))
+
+    def template_list(self, list_type, _list_id, data, prop, active_data, active_prop, **_kw):
+        self.log.append(("list", list_type, data, prop, active_data, active_prop))
+
+    def label(self, **_kw):
+        self.log.append(("label",))
+
+    def separator(self, **_kw):
+        pass
+
+
+class Properties:
+    def __init__(self):
+        self.__dict__["values"] = {}
+
+    def __setattr__(self, name, value):
+        self.values[name] = value
+
+
+def draw(cls_name):
+    cls = getattr(bpy.types, cls_name)
+    log = []
+    stub = type("Stub", (), {"layout": Layout(log)})()
+    cls.draw(stub, bpy.context)
+    return log
+
+
+def operator_exists(idname):
+    module, name = idname.split(".")
+    try:
+        getattr(getattr(bpy.ops, module), name).get_rna_type()
+    except (AttributeError, KeyError):
+        return False
+    return True
+
+
+def check(log):
+    for entry in log:
+        if entry[0] == "prop":
+            _, data, name = entry
+            assert name in data.bl_rna.properties, name
+        elif entry[0] == "operator":
+            assert operator_exists(entry[1]), entry[1]
+        elif entry[0] == "menu":
+            assert hasattr(bpy.types, entry[1]), entry[1]
+        elif entry[0] == "list":
+            _, list_type, data, prop, active_data, active_prop = entry
+            assert hasattr(bpy.types, list_type)
+            assert prop in data.bl_rna.properties and active_prop in active_data.bl_rna.properties
+
+
+@pytest.mark.parametrize("panel", PANELS)
+def test_panels_draw_what_exists(scene, panel):
+    check(draw(panel))
+
+
+def test_panels_after_a_bake_with_everything(scene):
+    bpy.ops.wm.save_as_mainfile(filepath=bpy.app.tempdir + "panel.blend")
+    scene.shoal.spawn = 'CUSTOM'
+    scene.shoal.body = 'OBJECT'
+    assert bpy.ops.shoal.predator_add() == {'FINISHED'}  # nothing selected: an empty slot
+    assert len(scene.shoal.predator_objects) == 1
+    assert bpy.ops.shoal.bake_school(count=3, frame_start=1, frame_end=6, body='NONE') == {'FINISHED'}
+    log = [e for p in PANELS for e in draw(p)]
+    check(log)
+    ops = {e[1] for e in log if e[0] == "operator"}
+    assert {"shoal.bake_school", "shoal.clear_school", "shoal.save_metrics_plot",
+            "shoal.save_metrics_json", "shoal.predator_add", "shoal.predator_remove"} <= ops
+    shown = {e[2] for e in log if e[0] == "prop"}
+    assert {"obstacle_collection", "container_object", "predator_collection", "goal_object",
+            "predator_radius", "spawn", "spawn_center", "store_metrics"} <= shown
+    assert bpy.ops.shoal.predator_remove() == {'FINISHED'}
+    assert len(scene.shoal.predator_objects) == 0
+
+
+def test_predator_add_takes_the_selected_objects(scene):
+    shark = bpy.data.objects.new("Shark", None)
+    scene.collection.objects.link(shark)
+    shark.select_set(True)
+    assert bpy.ops.shoal.predator_add() == {'FINISHED'}
+    assert bpy.ops.shoal.predator_add() == {'FINISHED'}  # listed already: an empty slot
+    assert [i.object for i in scene.shoal.predator_objects] == [shark, None]
+
+
+def test_presets_menu_lists_the_cores_presets_and_each_entry_applies_it(core, scene):
+    log = draw("SHOAL_MT_presets")
+    entries = [e for e in log if e[0] == "operator"]
+    assert [e[1] for e in entries] == ["shoal.apply_preset"] * len(core.PRESETS)
+    assert [e[2].values["name"] for e in entries] == list(core.PRESETS)
+    for _, idname, props in entries:
+        assert bpy.ops.shoal.apply_preset(**props.values) == {'FINISHED'}
+        want = core.preset(props.values["name"]).to_dict()
+        assert scene.shoal.alignment == pytest.approx(want["alignment"])
+        assert scene.shoal.wander == pytest.approx(want["wander"])
+    school = [e for e in draw("SHOAL_PT_school") if e[0] == "menu"]
+    assert school == [("menu", "SHOAL_MT_presets")]
