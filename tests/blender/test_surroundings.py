@@ -70,11 +70,11 @@ def test_segment_test_finds_crossings():
 
 @pytest.mark.parametrize("opening", ["toward", "away"])
 def test_no_fish_crosses_the_u(scene, opening):
-    """Frame to frame, no fish's path crosses a triangle of the U; with the cup opening away,
-    the school heading for a goal behind it goes round it."""
+    """Frame to frame, no fish's path crosses a triangle of the U, and the school heading for
+    a goal behind it goes round it (into the cup and out again when the cup opens toward it)."""
     tris = u_obstacle(opening)
     helpers.empty_object("Goal", (5.0, 0.0, 0.0))
-    frames = 528
+    frames = {"toward": 768, "away": 528}[opening]
     pos = bake(frame_end=frames, obstacle_collection="Rocks", goal_object="Goal",
                spawn='CUSTOM', spawn_center=(-1.0, 0.0, 0.0))
     coll = bpy.data.collections["Shoal"]
@@ -89,10 +89,9 @@ def test_no_fish_crosses_the_u(scene, opening):
     outside = np.maximum(np.maximum(lo - pos, pos - hi), 0.0)
     closest = np.linalg.norm(outside, axis=2).min(axis=0)
     assert np.mean(closest < 0.6) > 0.5, ("the school never came near the U", np.sort(closest))
-    if opening == "away":
-        last = pos[-1]
-        past = np.mean(last[:, 0] > hi[0])
-        assert past >= 0.8 and last[:, 0].mean() > hi[0], (past, last[:, 0].mean(), hi[0])
+    last = pos[-1]
+    past = np.mean(last[:, 0] > hi[0])
+    assert past >= 0.8 and last[:, 0].mean() > hi[0], (past, last[:, 0].mean(), hi[0])
 
 
 # ---------------------------------------------------------------------------------------------
