@@ -5,8 +5,21 @@ import bpy
 
 from . import bake, metrics, properties
 
-#: Shown in the main panel; every other parameter of the core is under "Behaviour".
+#: Shown in the main panel; every other parameter of the core is under "Behaviour", except
+#: those of the surroundings, shown with what they are about.
 MAIN_PARAMS = ("count", "seed", "body_length", "body_length_spread", "swimming_number")
+OBSTACLE_PARAMS = ("obstacle_lookahead",)
+GOAL_PARAMS = ("goal_strength", "goal_lookahead", "goal_radius")
+PREDATOR_PARAMS = ("predator_reaction_distance", "min_approach", "burst_speed", "flee_rate")
+SURROUNDINGS_PARAMS = OBSTACLE_PARAMS + GOAL_PARAMS + PREDATOR_PARAMS
+
+
+def _params(layout, settings, names):
+    col = layout.column(align=True)
+    col.use_property_split = False
+    for name in names:
+        if name in properties.PARAM_NAMES:
+            col.prop(settings, name)
 
 
 class SHOAL_PT_school(bpy.types.Panel):
@@ -85,7 +98,7 @@ class SHOAL_PT_behaviour(bpy.types.Panel):
         col.use_property_split = False
         for name in properties.PARAM_NAMES:
             if (name not in MAIN_PARAMS and name not in properties.CONTAINER_NAMES
-                    and name not in properties.SPAWN_NAMES):
+                    and name not in properties.SPAWN_NAMES and name not in SURROUNDINGS_PARAMS):
                 col.prop(settings, name)
 
 
@@ -138,7 +151,10 @@ class SHOAL_PT_surroundings(bpy.types.Panel):
         layout.use_property_decorate = False
         settings = context.scene.shoal
         layout.prop(settings, "obstacle_collection", icon='OUTLINER_COLLECTION')
+        _params(layout, settings, OBSTACLE_PARAMS)
+        layout.separator()
         layout.prop(settings, "goal_object")
+        _params(layout, settings, GOAL_PARAMS)
         layout.separator()
         layout.prop(settings, "predator_collection", icon='OUTLINER_COLLECTION')
         layout.label(text="Predator Objects:")
@@ -149,6 +165,7 @@ class SHOAL_PT_surroundings(bpy.types.Panel):
         col.operator("shoal.predator_add", text="", icon='ADD')
         col.operator("shoal.predator_remove", text="", icon='REMOVE')
         layout.prop(settings, "predator_radius")
+        _params(layout, settings, PREDATOR_PARAMS)
 
 
 class SHOAL_PT_metrics(bpy.types.Panel):

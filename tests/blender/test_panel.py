@@ -89,7 +89,7 @@ def test_panels_draw_what_exists(scene, panel):
     check(draw(panel))
 
 
-def test_panels_after_a_bake_with_everything(scene):
+def test_panels_after_a_bake_with_everything(core, scene):
     bpy.ops.wm.save_as_mainfile(filepath=bpy.app.tempdir + "panel.blend")
     scene.shoal.spawn = 'CUSTOM'
     scene.shoal.body = 'OBJECT'
@@ -101,9 +101,15 @@ def test_panels_after_a_bake_with_everything(scene):
     ops = {e[1] for e in log if e[0] == "operator"}
     assert {"shoal.bake_school", "shoal.clear_school", "shoal.save_metrics_plot",
             "shoal.save_metrics_json", "shoal.predator_add", "shoal.predator_remove"} <= ops
-    shown = {e[2] for e in log if e[0] == "prop"}
+    shown = [e[2] for e in log if e[0] == "prop" and e[1] == scene.shoal]
     assert {"obstacle_collection", "container_object", "predator_collection", "goal_object",
-            "predator_radius", "spawn", "spawn_center", "store_metrics"} <= shown
+            "predator_radius", "spawn", "spawn_center", "store_metrics"} <= set(shown)
+    # Every parameter of the core is shown, once.
+    rna = scene.shoal.bl_rna.properties
+    params = [n for n in shown if n in {r["name"] for r in core.SchoolParams.fields()}]
+    assert sorted(params) == sorted(r["name"] for r in core.SchoolParams.fields())
+    assert len(set(shown)) == len(shown), [n for n in shown if shown.count(n) > 1]
+    assert all(n in rna for n in shown)
     assert bpy.ops.shoal.predator_remove() == {'FINISHED'}
     assert len(scene.shoal.predator_objects) == 0
 
