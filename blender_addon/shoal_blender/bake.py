@@ -125,7 +125,10 @@ def spawn_center(context, request, around):
 
 def prepare(context, request):
     """Everything read from the scene before the core runs: the surroundings, and the spawn
-    centre put into the parameters. ValueError (scene untouched) on a bad reference."""
+    centre put into the parameters. ValueError (scene untouched) on bad parameters or a bad
+    reference, all found before the predators' paths are read (the slow part, done last)."""
+    shoal = compat.core()
+    shoal.SchoolParams(**request.params)  # the core's ValueError, naming the parameter
     around = surroundings.gather(context, request)
     centre = spawn_center(context, request, around)
     if centre is not None:
@@ -134,6 +137,8 @@ def prepare(context, request):
             raise ValueError("the school would spawn at (%.3g, %.3g, %.3g), outside the "
                              "container %r: set Spawn to Custom with a centre inside it"
                              % (centre + (request.container_object,)))
+    around.build(shoal)
+    surroundings.read_predator_paths(context, request, around)
     return around
 
 

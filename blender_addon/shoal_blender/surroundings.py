@@ -35,20 +35,36 @@ class Surroundings:
         self.obstacle_objects = []
         self.container = None      # (vertices, triangles) or None
         self.container_center = None  # (3,) float, the centre of its bounding box
+        self.predator_objects = []  # the objects, until their paths are read
+        self.predator_radii = []   # m, one per object
         self.predators = []        # [(name, positions (F, 3) float32, radius m)]
         self.goal = None           # (points (K, 3) float32, loop) or None
+        self._built = None
+
+    def build(self, shoal):
+        """The core's meshes and goal, made once (ValueError from the core on bad arrays)."""
+        if self._built is None:
+            kw = {}
+            if self.obstacles is not None:
+                try:
+                    kw["obstacles"] = shoal.Obstacles(*self.obstacles)
+                except ValueError as exc:
+                    raise ValueError("obstacle_collection: %s" % exc)
+            if self.container is not None:
+                try:
+                    kw["container"] = shoal.Obstacles(*self.container)
+                except ValueError as exc:
+                    raise ValueError("container_object: %s" % exc)
+            if self.goal is not None:
+                kw["goal"] = shoal.Goal(self.goal[0], loop=self.goal[1])
+            self._built = kw
+        return self._built
 
     def core_arguments(self, shoal):
-        """Keyword arguments of ``shoal.simulate`` (ValueError from the core on bad arrays)."""
-        kw = {}
-        if self.obstacles is not None:
-            kw["obstacles"] = shoal.Obstacles(*self.obstacles)
-        if self.container is not None:
-            kw["container"] = shoal.Obstacles(*self.container)
+        """Keyword arguments of ``shoal.simulate``."""
+        kw = dict(self.build(shoal))
         if self.predators:
             kw["predators"] = [shoal.Predator(p, r) for _, p, r in self.predators]
-        if self.goal is not None:
-            kw["goal"] = shoal.Goal(self.goal[0], loop=self.goal[1])
         return kw
 
     def describe(self):
@@ -330,7 +346,8 @@ def goal_points(object_name, depsgraph):
 # ---------------------------------------------------------------------------------------------
 
 def gather(context, request):
-    """Read everything ``request`` names from the scene; ValueError on a bad reference."""
+    """Read what ``request`` names from the scene, but for the predators' paths (see
+    ``read_predator_paths``, the slow part); ValueError on a bad reference."""
     out = Surroundings()
     depsgraph = context.evaluated_depsgraph_get()
     predators = predator_objects(request.predator_objects, request.predator_collection)
@@ -347,8 +364,15 @@ def gather(context, request):
         vertices, triangles, used = obstacle_mesh(request.obstacle_collection, depsgraph, skip)
         out.obstacles = (vertices, triangles)
         out.obstacle_objects = used
-    if predators:
-        radii = [predator_radius(o, request.predator_radius) for o in predators]
-        paths = predator_paths(context, predators, request.frame_start, request.frame_end)
-        out.predators = [(o.name, paths[k], radii[k]) for k, o in enumerate(predators)]
+    out.predator_objects = predators
+    out.predator_radii = [predator_radius(o, request.predator_radius) for o in predators]
     return out
+
+
+def read_predator_paths(context, request, around):
+    """Fill ``around.predators``: every predator's path over the bake's frames."""
+    objects = around.predator_objects
+    if objects:
+        paths = predator_paths(context, objects, request.frame_start, request.frame_end)
+        around.predators = [(o.name, paths[k], around.predator_radii[k])
+                            for k, o in enumerate(objects)]

@@ -1,5 +1,6 @@
 """Bad settings: an ERROR report, CANCELLED, and the scene exactly as it was."""
 
+import importlib
 import math
 
 import bpy
@@ -120,7 +121,7 @@ BAD_REFERENCES = [
     (dict(goal_object="Reef"), "no object named 'Reef'"),
     (dict(goal_object="Bare"), "curve without splines"),
     (dict(preset="shoaling"), "preset must be one of"),
-    # Read after the predator's path: the current frame must be back where it was.
+    # Found before the predator's path is read (the slow part).
     (dict(predator_objects="Shark", container_object="Tank", spawn='CUSTOM',
           spawn_center=(0.0, 0.0, 0.0)), "outside the container 'Tank'"),
 ]
@@ -137,17 +138,40 @@ def test_bad_references_leave_the_scene_untouched(scene, kw, says):
     assert "Shoal" not in bpy.data.collections
 
 
-def test_a_failed_bake_after_reading_predators_keeps_the_previous_bake(scene):
+def test_a_failed_bake_after_reading_predators_keeps_the_previous_bake(addon, scene,
+                                                                      monkeypatch):
     """Schools are disabled in the viewport while predators' paths are read (so they are not
-    evaluated every frame): a bake failing after that leaves them as they were."""
+    evaluated every frame), and the frame changes: a bake failing after that (here: the core,
+    made to fail) leaves the scene as it was."""
     assert bpy.ops.shoal.bake_school(count=3, frame_start=1, frame_end=12, body='MESH') == {'FINISHED'}
     _referenced_scene()
+    bake = importlib.import_module(addon.__name__ + ".bake")
+    read = []
+
+    def failing_core(request, around=None):
+        read.append(around.predators)
+        raise ValueError("the core said no")
+
+    monkeypatch.setattr(bake, "simulate", failing_core)
     before = helpers.snapshot()
-    with pytest.raises(RuntimeError, match="outside the container"):
-        bpy.ops.shoal.bake_school(count=3, frame_start=1, frame_end=12, predator_objects="Shark",
-                                  container_object="Tank", spawn='CUSTOM')
+    with pytest.raises(RuntimeError, match="the core said no"):
+        bpy.ops.shoal.bake_school(count=3, frame_start=1, frame_end=12, predator_objects="Shark")
     assert helpers.snapshot() == before
     assert not bpy.data.collections["Shoal"].hide_viewport
+    (predators,) = read
+    assert [name for name, _, _ in predators] == ["Shark"] and predators[0][1].shape == (12, 3)
+
+
+def test_bad_parameters_are_found_before_predator_paths_are_read(addon, scene, monkeypatch):
+    _referenced_scene()
+    surroundings = importlib.import_module(addon.__name__ + ".surroundings")
+    monkeypatch.setattr(surroundings, "predator_paths", None)  # would raise TypeError if called
+    for kw, says in ((dict(count=0), "count"),
+                     (dict(container_object="Tank", spawn='CUSTOM'), "outside the container"),
+                     (dict(goal_object="Reef"), "no object named 'Reef'")):
+        with pytest.raises(RuntimeError) as err:
+            bpy.ops.shoal.bake_school(frame_start=1, frame_end=12, predator_objects="Shark", **kw)
+        assert says in str(err.value) and "Traceback" not in str(err.value), str(err.value)
 
 
 def test_a_school_is_not_an_obstacle_nor_a_predator(scene):
