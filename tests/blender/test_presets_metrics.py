@@ -4,7 +4,6 @@ saved .blend), written as JSON and drawn as a PNG next to the .blend or where ch
 import importlib
 import json
 import math
-import os
 
 import bpy
 import numpy as np
@@ -15,20 +14,6 @@ import helpers
 PNG = b"\x89PNG\r\n\x1a\n"
 SERIES = ("polarization", "milling", "nearest_neighbour_L", "speed_L_per_s",
           "tail_beat_frequency_hz", "time_s", "frame")
-
-
-def settings_values(scene, names):
-    return {n: (tuple(getattr(scene.shoal, n)) if n in ("boundary_center", "boundary_size",
-                                                        "spawn_center")
-                else getattr(scene.shoal, n)) for n in names}
-
-
-def close(a, b):
-    if isinstance(a, tuple):
-        return all(close(x, y) for x, y in zip(a, b))
-    if isinstance(a, float):
-        return a == pytest.approx(b, rel=1e-6, abs=1e-9)
-    return a == b
 
 
 @pytest.mark.parametrize("name", ["schooling", "milling", "swarming", "bait_ball"])
