@@ -42,7 +42,7 @@ CHROOT=$CACHE/sid-chroot
 BPY_VERSION=${SHOAL_BPY_VERSION:-5.0.1}
 BPY_REQS=("bpy==$BPY_VERSION" "numpy<2" "pytest" "matplotlib")
 SID_MIRROR=${SHOAL_SID_MIRROR:-http://deb.debian.org/debian}
-SID_PACKAGES=(blender python3-dev python3-numpy python3-pytest python3-matplotlib python3-cattrs pybind11-dev python3-pybind11
+SID_PACKAGES=(blender python3-dev python3-numpy python3-pytest python3-matplotlib python3-cattr pybind11-dev python3-pybind11
               cmake g++ make libglm-dev ninja-build)
 APT_NOVALID=(-o Acquire::Check-Valid-Until=false)
 ENVS=(debian bpy sid)
@@ -372,9 +372,9 @@ cmd_setup() {
     t0=$(now)
     for t in "${targets[@]}"; do
         case $t in
-            debian) (setup_debian) || { log "debian: setup FAILED"; status=1; } ;;
-            bpy) (setup_bpy) || { log "bpy: setup FAILED"; status=1; } ;;
-            sid) (setup_sid) || { log "sid: setup FAILED"; status=1; } ;;
+            # Each in a process of its own: inside `f || ...` bash ignores set -e, so a failed
+            # step would go on and write its "done" marker.
+            debian|bpy|sid) bash "${BASH_SOURCE[0]}" _setup-one "$t" || { log "$t: setup FAILED"; status=1; } ;;
             *) die "unknown environment '$t' (one of: ${ENVS[*]})" 2 ;;
         esac
     done
@@ -387,6 +387,7 @@ main() {
     local cmd=${1:-}; shift || true
     case $cmd in
         setup) cmd_setup "$@" ;;
+        _setup-one) "setup_$1" ;;
         run)
             [[ $# -ge 1 ]] || die "usage: $0 run ENV -- ARGS..." 2
             local env=$1; shift
