@@ -19,15 +19,18 @@ endif()
 # The core: pure C++17 and GLM, no Python.
 add_library(shoal_core STATIC
   cpp/coefficients.cpp
+  cpp/kernels_avx2.cpp
+  cpp/kernels_baseline.cpp
   cpp/motion.cpp
   cpp/params.cpp
   cpp/school.cpp
-  cpp/spatial_hash.cpp
+  cpp/simd_path.cpp
   cpp/steering.cpp
   cpp/surroundings.cpp
   cpp/swim_wave.cpp
   cpp/thread_pool.cpp
   cpp/triangle_mesh.cpp
+  cpp/uniform_grid.cpp
 )
 target_include_directories(shoal_core PUBLIC cpp)
 target_link_libraries(shoal_core PUBLIC glm::glm)
@@ -37,6 +40,9 @@ target_link_libraries(shoal_core PUBLIC Threads::Threads)
 # Determinism: no fused multiply-add contraction, so the compiler cannot change results
 # between builds or code paths. Baseline x86-64 only: no -march=native in what users build.
 target_compile_options(shoal_core PRIVATE -ffp-contract=off -Wall -Wextra)
+# The SIMD kernels are compiled twice from one source (simd_path.h): the baseline file with the
+# flags above, and this one for AVX2, which runs only after a CPU check at run time.
+set_source_files_properties(cpp/kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
 
 option(SHOAL_BUILD_PYTHON "Build the Python module shoal._core" ON)
 if(SHOAL_BUILD_PYTHON)

@@ -114,8 +114,7 @@ glm::quat body_orientation(const glm::vec3& heading, float yaw_rate, const Coeff
   return glm::normalize(frame * roll);
 }
 
-void bone_angles(const Kinematics& state, const FishTraits& fish, const WaveShape& wave,
-                 const Coefficients& c, float* out_angles) {
+WaveDrive wave_drive(const Kinematics& state, const FishTraits& fish, const Coefficients& c) {
   const auto fractions = bone_length_fractions();
   const float l = fish.length;
 
@@ -134,12 +133,7 @@ void bone_angles(const Kinematics& state, const FishTraits& fish, const WaveShap
   float total_arc = 0.0f;
   for (int k = 0; k < kBoneCount; ++k) total_arc += 0.5f * float(fractions[k] + (k ? fractions[k - 1] : 0.0));
   if (std::fabs(gain) * total_arc > c.max_bend) gain = std::copysign(c.max_bend / total_arc, gain);
-
-  for (int k = 0; k < kBoneCount; ++k) {
-    const float arc = 0.5f * float(fractions[k] + (k ? fractions[k - 1] : 0.0));
-    const float wave_angle = scale * float(wave.amplitude[k]) * std::sin(state.phase - float(wave.delay[k]));
-    out_angles[k] = wave_angle + gain * arc;
-  }
+  return {scale, gain};
 }
 
 }  // namespace shoal

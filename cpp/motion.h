@@ -42,8 +42,12 @@ Kinematics integrate(const Kinematics& now, const FishTraits& fish, const glm::v
 /// side up, banked into the turn.
 glm::quat body_orientation(const glm::vec3& heading, float yaw_rate, const Coefficients& c);
 
-/// Bone angles (rad, docs/conventions.md) of a fish in the given state.
-void bone_angles(const Kinematics& state, const FishTraits& fish, const WaveShape& wave,
-                 const Coefficients& c, float* out_angles);
+/// What drives a fish's wave now (swim_wave.h): the amplitude scale, which grows with speed
+/// (Bainbridge), and the bend into its turn, in rad per body length of arc between bones.
+struct WaveDrive {
+  float scale;
+  float bend;
+};
+WaveDrive wave_drive(const Kinematics& state, const FishTraits& fish, const Coefficients& c);
 
 }  // namespace shoal

@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 
 #include "random.h"
+#include "simd_path.h"
 
 namespace shoal {
 
@@ -144,14 +146,11 @@ void School::spawn() {
 
 void School::rebuild_grid(float cell_size) const {
   const int n = count();
-  grid_positions_.resize(3 * std::size_t(n));
-  for (int i = 0; i < n; ++i) {
-    grid_positions_[3 * i + 0] = state_[i].position.x;
-    grid_positions_[3 * i + 1] = state_[i].position.y;
-    grid_positions_[3 * i + 2] = state_[i].position.z;
-  }
-  grid_.build(grid_positions_.data(), n, cell_size);
+  static_assert(offsetof(Kinematics, position) == 0 && sizeof(Kinematics) % sizeof(float) == 0,
+                "the grid reads positions straight out of the state");
+  grid_.build(&state_[0].position.x, int(sizeof(Kinematics) / sizeof(float)), n, cell_size);
   snapshot_.resize(n);
+  senses_.resize(n);
   const std::vector<int>& order = grid_.order();
   for (int s = 0; s < n; ++s) {
     const Kinematics& k = state_[order[s]];
@@ -184,7 +183,7 @@ SteeringRequests School::requests_for(int s, const SchoolExtent& school, const S
   const FishTraits& fish = traits_[i];
   const float cruise = c_.cruise_speed * fish.length;
   const SelfView self{s, now.position, now.heading, fish.length, cruise, now.speed};
-  SteeringRequests requests = steer(self, snapshot_, grid_, school, c_);
+  SteeringRequests requests = steer(self, senses_[s], school, c_);
   const FishView view{now.position, now.heading, now.speed, fish.length, cruise};
   requests.boundary = turn_instead_of_brake(requests.boundary, now.heading) + mesh_push(view, around, c_);
   requests.flee = flee(view, around, c_);
@@ -204,6 +203,7 @@ void School::substep(float dt) {
   const bool wander = c_.wander > 0.0f;
   const std::vector<int>& order = grid_.order();
   pool_->parallel_for(count(), [&](int begin, int end) {
+    sense_neighbours(snapshot_, grid_, c_, begin, end, &senses_[begin]);
     for (int s = begin; s < end; ++s) {
       const int i = order[s];
       const Kinematics& now = state_[i];
@@ -259,8 +259,24 @@ void School::write_orientations(float* out) const {
 }
 
 void School::write_bone_angles(float* out) const {
+  // In bulk: each fish's phase, amplitude scale and bend, a block at a time, then the ten
+  // bones of the whole block through the SIMD kernel.
+  const WaveTable wave = make_wave_table(wave_);
+  const Kernels& k = kernels();
   pool_->parallel_for(count(), [&](int begin, int end) {
-    for (int i = begin; i < end; ++i) bone_angles(state_[i], traits_[i], wave_, c_, out + kBoneCount * std::size_t(i));
+    constexpr int kBlock = 256;
+    float phase[kBlock], scale[kBlock], bend[kBlock];
+    for (int i0 = begin; i0 < end; i0 += kBlock) {
+      const int n = std::min(kBlock, end - i0);
+      for (int b = 0; b < n; ++b) {
+        const WaveDrive drive = wave_drive(state_[i0 + b], traits_[i0 + b], c_);
+        phase[b] = state_[i0 + b].phase;
+        scale[b] = drive.scale;
+        bend[b] = drive.bend;
+      }
+      k.wave_angles(phase, scale, bend, n, wave.amplitude, wave.cos_delay, wave.sin_delay, wave.arc,
+                    out + kBoneCount * std::size_t(i0));
+    }
   });
 }
 
@@ -321,6 +337,7 @@ void School::set_phases(const float* phases) {
 
 SteeringBreakdown School::steering() const {
   rebuild_grid(c_.perception_radius * max_length_);
+  sense_neighbours(snapshot_, grid_, c_, 0, count(), senses_.data());
   const SchoolExtent school = extent();
   Surroundings around = surroundings_;
   around.goal_direction = goal_direction(goal_, school.centre, mean_length_, c_);
@@ -345,7 +362,7 @@ std::vector<int> School::neighbours(int i, double radius_m) const {
   const float xyz[3] = {p.x, p.y, p.z};
   std::vector<int> found;
   const std::vector<int>& order = grid_.order();
-  grid_.for_each_nearby_range(xyz, [&](int begin, int end) {
+  grid_.for_each_run(xyz, float(radius_m), [&](int begin, int end) {
     for (int s = begin; s < end; ++s) {
       const glm::vec3 r(snapshot_.x[s] - p.x, snapshot_.y[s] - p.y, snapshot_.z[s] - p.z);
       if (order[s] != i && glm::dot(r, r) <= r2) found.push_back(order[s]);

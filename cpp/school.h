@@ -8,11 +8,11 @@
 #include "coefficients.h"
 #include "motion.h"
 #include "params.h"
-#include "spatial_hash.h"
 #include "steering.h"
 #include "surroundings.h"
 #include "swim_wave.h"
 #include "thread_pool.h"
+#include "uniform_grid.h"
 
 namespace shoal {
 
@@ -73,8 +73,8 @@ class School {
   /// The steering each fish would ask for and get in the current state.
   SteeringBreakdown steering() const;
 
-  /// Indices of the fish within `radius` (m) of fish i, found through the spatial hash of the
-  /// current positions, sorted ascending.
+  /// Indices of the fish within `radius` (m) of fish i, found through the grid of the current
+  /// positions, sorted ascending.
   std::vector<int> neighbours(int i, double radius_m) const;
 
   /// The per-bone amplitude (rad) and delay (rad) of the wave at full amplitude.
@@ -98,9 +98,9 @@ class School {
   float mean_length_ = 0.0f;
   double time_s_ = 0.0;
   std::uint64_t substep_ = 0;
-  mutable SpatialHash grid_;
+  mutable UniformGrid grid_;
   mutable Snapshot snapshot_;
-  mutable std::vector<float> grid_positions_;
+  mutable std::vector<NeighbourSums> senses_;  // per sorted slot, for the substep under way
   Surroundings surroundings_;
   Goal goal_;
   std::unique_ptr<ThreadPool> pool_;

@@ -30,12 +30,13 @@
 #include <vector>
 
 #include "coefficients.h"
-#include "spatial_hash.h"
+#include "neighbour_kernel.h"
+#include "uniform_grid.h"
 
 namespace shoal {
 
-/// Fish positions, headings and lengths gathered in the spatial hash's sorted order (struct of
-/// arrays, 32 bytes a fish), read by every fish's neighbour loop during a step.
+/// Fish positions, headings and lengths gathered in the grid's sorted order (struct of arrays,
+/// 32 bytes a fish, padded by kSnapshotPadding), read by every fish's neighbour loop in a step.
 struct Snapshot {
   std::vector<float> x, y, z;     // m
   std::vector<float> hx, hy, hz;  // unit heading
@@ -58,7 +59,7 @@ struct SteeringRequests {
 
 /// The fish being steered.
 struct SelfView {
-  int sorted_index;   // its own slot in the snapshot, skipped in the neighbour loop
+  int sorted_index;   // its own slot in the snapshot (at distance zero: not its own neighbour)
   glm::vec3 position;  // m
   glm::vec3 heading;   // unit
   float length;        // m
@@ -72,9 +73,14 @@ struct SchoolExtent {
   float radius = 0.0f;
 };
 
-/// Senses the neighbours of `self` and returns what it asks for.
-SteeringRequests steer(const SelfView& self, const Snapshot& snapshot, const SpatialHash& grid,
-                       const SchoolExtent& school, const Coefficients& c);
+/// What the fish in sorted slots [begin, end) sense of their neighbours, into out[0, end -
+/// begin): through the grid and the SIMD neighbour kernel (neighbour_kernel.h, simd_path.h).
+void sense_neighbours(const Snapshot& snapshot, const UniformGrid& grid, const Coefficients& c, int begin, int end,
+                      NeighbourSums* out);
+
+/// What `self` asks for, given what it senses of its neighbours.
+SteeringRequests steer(const SelfView& self, const NeighbourSums& senses, const SchoolExtent& school,
+                       const Coefficients& c);
 
 /// Reynolds' prioritised allocation of the requests within `budget` (m/s^2).
 glm::vec3 allocate(const SteeringRequests& requests, float budget);

@@ -94,6 +94,18 @@ std::array<double, kBoneCount> bone_length_fractions() {
   return fractions;
 }
 
+WaveTable make_wave_table(const WaveShape& wave) {
+  const auto fractions = bone_length_fractions();
+  WaveTable t{};
+  for (int k = 0; k < kBoneCount; ++k) {
+    t.amplitude[k] = float(wave.amplitude[k]);
+    t.cos_delay[k] = float(std::cos(wave.delay[k]));
+    t.sin_delay[k] = float(std::sin(wave.delay[k]));
+    t.arc[k] = 0.5f * float(fractions[k] + (k ? fractions[k - 1] : 0.0));
+  }
+  return t;
+}
+
 double tail_tip_lateral(const std::array<double, kBoneCount>& angles) {
   const auto fractions = bone_length_fractions();
   // Each segment points at pi + bend from the snout, and sin(pi + bend) = -sin(bend): summed

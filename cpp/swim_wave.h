@@ -27,6 +27,17 @@ struct WaveShape {
   std::array<double, kBoneCount> delay{};
 };
 
+/// The wave in the form the bulk kernel evaluates it (single precision): bone k turns by
+/// scale (A_k (sin phi cos d_k - cos phi sin d_k)) + bend arc_k, with arc_k the arc length
+/// (body lengths) between the midpoints of bone k and its parent (bone 0: from the snout).
+struct WaveTable {
+  float amplitude[kBoneCount];
+  float cos_delay[kBoneCount];
+  float sin_delay[kBoneCount];
+  float arc[kBoneCount];
+};
+WaveTable make_wave_table(const WaveShape& wave);
+
 /// Builds the wave for a tail-tip peak-to-peak swing of `tail_amplitude` body lengths and a
 /// body wavelength of `wavelength` body lengths.
 WaveShape make_wave_shape(double tail_amplitude, double wavelength);

@@ -15,6 +15,7 @@
 
 #include "params.h"
 #include "school.h"
+#include "simd_path.h"
 #include "swim_wave.h"
 #include "triangle_mesh.h"
 
@@ -509,7 +510,7 @@ void bind_school(py::module_& m) {
           "Each fish's steering requests in the current state: dict of (N, 3) float32 arrays "
           "collision, boundary, alignment, schooling, allocated [m/s^2], and neighbours (N,).");
   cls.def("neighbours", &School::neighbours, py::arg("i"), py::arg("radius"),
-          "Indices of the fish within radius [m] of fish i, via the spatial hash, ascending.");
+          "Indices of the fish within radius [m] of fish i, via the uniform grid, ascending.");
   cls.def_property_readonly("wave_amplitude", [](const School& s) {
     FloatArray a({py::ssize_t(shoal::kBoneCount)});
     for (int k = 0; k < shoal::kBoneCount; ++k) a.mutable_at(k) = float(s.wave_shape().amplitude[k]);
@@ -540,4 +541,18 @@ PYBIND11_MODULE(_core, m) {
         py::arg("threads") = 0, py::arg("obstacles") = py::none(), py::arg("container") = py::none(),
         py::arg("predator_paths") = py::none(), py::arg("predator_radii") = py::none(),
         py::arg("goal_points") = py::none(), py::arg("goal_loop") = false, "Records `frames` frames; see shoal.simulate.");
+
+  // SIMD path of the kernels (cpp/simd_path.h): results are the same bits on every path.
+  m.def("simd_path", [] { return std::string(shoal::kernels().name); },
+        "The SIMD path the kernels run now: 'avx2' or 'baseline'.");
+  m.def("simd_paths", &shoal::available_simd_paths, "The SIMD paths this CPU can run, baseline first.");
+  m.def("set_simd_path", [](const std::string& name) { shoal::set_simd_path(name); }, py::arg("name"),
+        "Runs the kernels on 'baseline', 'avx2' or 'auto' (the best this CPU runs; the default unless "
+        "the environment variable SHOAL_SIMD says otherwise). ValueError for a path the CPU cannot run.");
+  m.def("_set_contact_early_outs", [](bool on) { shoal::set_contact_early_outs(on); }, py::arg("enabled"),
+        "Testing only: False makes the personal-space test skip its exact early-outs.");
+  const std::string simd_problem = shoal::simd_environment_problem();
+  if (!simd_problem.empty() && PyErr_WarnEx(PyExc_RuntimeWarning, simd_problem.c_str(), 1) != 0) {
+    throw py::error_already_set();
+  }
 }

@@ -1,4 +1,4 @@
-"""The spatial hash finds exactly the neighbours that brute force finds."""
+"""The uniform grid finds exactly the neighbours that brute force finds."""
 
 import numpy as np
 import pytest

@@ -1,0 +1,12 @@
+// The kernels for baseline x86-64 (SSE2): compiled with the project's default flags.
+#include "simd_pack_baseline.h"
+
+#include "neighbour_kernel_impl.h"
+#include "simd_path.h"
+#include "wave_kernel_impl.h"
+
+namespace shoal {
+
+extern const Kernels kKernelsBaseline = {kSimdPathName, &sense_neighbours_impl, &wave_angles_impl};
+
+}  // namespace shoal

@@ -1,0 +1,51 @@
+// The neighbour kernel's inputs and outputs: what one fish senses of the others.
+//
+// The kernel (neighbour_kernel_impl.h, compiled once per SIMD path, see simd_path.h) walks the
+// grid cells round the fish, keeps the neighbours within its perception radius, and sums what
+// steering needs: the nearest neighbour, the personal-space push between body axes, and the
+// visible neighbours' headings and pair springs (steering.h has the model). Plain data only:
+// the kernels are compiled with different instruction sets and share no inline code.
+#pragma once
+
+#include "grid_view.h"
+
+namespace shoal {
+
+/// Readable elements past `count` in each snapshot array: the kernel loads eight lanes at a
+/// time and masks the ones past the end.
+constexpr int kSnapshotPadding = 8;
+
+/// The school in the grid's sorted order (struct of arrays), and the grid over it. The fish in
+/// each slot senses the others; its own slot, at distance zero, is skipped with every other fish
+/// at distance zero.
+struct NeighbourData {
+  const float* x;  // m
+  const float* y;
+  const float* z;
+  const float* hx;  // unit heading
+  const float* hy;
+  const float* hz;
+  const float* length;  // m
+  const float* speed;   // m/s
+  GridView grid;
+  float perception_radius;   // L
+  float optimal_distance;    // L
+  float collision_distance;  // L
+  float cos_half_view;       // cosine of half the field of view
+  /// 1: skip the exact early-outs of the personal-space test (for testing that they change
+  /// nothing); 0 in normal use.
+  int exhaustive_contacts;
+};
+
+/// Sums over the neighbours within perception range.
+struct NeighbourSums {
+  float nearest_offset[3];   // m, toward the nearest neighbour
+  float nearest_distance2;   // m^2, infinity if none
+  float personal_space[3];   // sum of the pushes out of personal space, each of size <= 1
+  float heading_sum[3];      // visible neighbours' headings
+  float spring_sum[3];       // m, visible neighbours' f(r) = (|r| - D) r / |r|
+  int visible;               // within the field of view
+  int sensed;                // in every direction
+};
+
+}  // namespace shoal

@@ -1,0 +1,414 @@
+// The neighbour kernel, written once against the SIMD pack interface and compiled once per
+// path: include simd_pack_baseline.h or simd_pack_avx2.h first (kernels_baseline.cpp,
+// kernels_avx2.cpp). Everything has internal linkage.
+//
+// Per fish, three stages:
+//   A. Candidates: the grid rows round the fish (grid_view.h), eight at a time; those within
+//      the perception radius are left-packed into a list, in row order.
+//   B. The list, eight at a time in eight lanes (list position p in lane p % 8): the nearest
+//      neighbour, the visible neighbours' heading and spring sums, and a cheap test of
+//      whether the two body axes can be within personal space at all.
+//   C. The pairs that pass that test, gathered over a group of fish: the closest points
+//      between the two body axes, in double, four pairs at a time, now and kLookAhead on; then
+//      the pushes, eight at a time, each added to its fish's sum in list order.
+// Determinism: every step is the same IEEE operation per lane on either path; lane sums are
+// combined in a fixed tree at the end; the personal-space pushes are summed one by one in list
+// order, fish by fish; the list order is the grid's, which depends on the positions alone.
+#pragma once
+
+#include <cstdint>
+
+#include "grid_view.h"
+#include "neighbour_kernel.h"
+#include "swim_wave.h"  // kSnoutOffset
+
+namespace shoal {
+namespace {
+
+constexpr int kLanes = 8;
+// Sensed neighbours processed per batch (a multiple of kLanes). A fish with more, in a very
+// crowded school, is done in several batches with the same lane sums, so the result does not
+// depend on the batch size.
+constexpr int kBatch = 256;
+// Contact candidates held before stage C runs over them, and the fish whose candidates are
+// gathered into one run of stage C (more pairs at once: the double-precision divisions of
+// different pairs overlap).
+constexpr int kContactCapacity = 2 * kBatch;
+constexpr int kGroup = 32;
+// How far ahead (s) a fish anticipates a neighbour's approach: about a reaction time.
+constexpr float kLookAhead = 0.25f;
+
+alignas(32) constexpr float kLaneIndex[kLanes] = {0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f};
+
+inline D4 clamp01(D4 v) {
+  const D4 zero = splat_d(0.0), one = splat_d(1.0);
+  return select(v < zero, zero, select(one < v, one, v));
+}
+
+// The fish doing the sensing.
+struct Self {
+  float p[3];
+  float h[3];
+  float length, speed;
+  float radius2;   // m^2, perception radius squared
+  float optimal;   // m
+  float personal;  // m, collision distance
+  float cos_half_view;
+};
+
+// Running sums of stage B, lane by lane.
+struct LaneSums {
+  F8 heading[3];
+  F8 spring[3];
+  F8 nearest_d2;
+  F8 nearest_position;  // list position, exact in float (below 2^24)
+  F8 nearest_r[3];
+  int visible = 0;
+};
+
+// Contact candidates (stage B -> C) of a group of fish, struct of arrays: r, r kLookAhead on,
+// the neighbour's heading and length, |r|, and the fish's own heading, length and collision
+// distance; with room for one pack of eight more.
+enum { kCx, kCy, kCz, kClx, kCly, kClz, kChx, kChy, kChz, kCl, kCd, kCix, kCiy, kCiz, kCli, kCpersonal, kCFields };
+// Stage C's results: the gap vector now and kLookAhead on, and where along fish i's axis the
+// contact is now (kSnoutOffset - s).
+enum { kGx, kGy, kGz, kGlx, kGly, kGlz, kGahead, kGFields };
+struct Contacts {
+  int n = 0;
+  alignas(32) int owner[kContactCapacity + kLanes];  // index into the output
+  alignas(32) float c[kCFields][kContactCapacity + kLanes];
+  alignas(32) float gap[kGFields][kContactCapacity + kLanes];
+};
+
+// The list of sensed neighbours (stage A -> B), with room for a whole batch plus one pack.
+struct Scratch {
+  alignas(32) int j[kBatch + kLanes];  // sensed neighbours' slots
+  Contacts contacts;
+};
+
+// Closest approach between the two fish's straight body axes, each from the snout (kSnoutOffset
+// l ahead of the reference point) to the tail tip; Ericson, Real-Time Collision Detection
+// (2005), 5.1.9: the closest points of the two infinite lines, clamped to the segments in
+// turn. r = x_j - x_i. Returns the vector from fish i's closest point to fish j's, and s, how
+// far along fish i's axis (0 snout, 1 tail tip) its closest point lies. In double: for nearly
+// parallel fish the closest point is ill-conditioned, and in single precision it would wander
+// along the axis with rounding.
+struct AxisGap {
+  D4 x, y, z, s;
+};
+inline AxisGap axis_gap(D4 rx, D4 ry, D4 rz, const D4 hi[3], D4 li, D4 hjx, D4 hjy, D4 hjz, D4 lj) {
+  const D4 snout = splat_d(kSnoutOffset);
+  const D4 zero = splat_d(0.0), one = splat_d(1.0);
+  const D4 ki = snout * li, kj = snout * lj, mli = -li, mlj = -lj;
+  const D4 p1x = ki * hi[0], p1y = ki * hi[1], p1z = ki * hi[2];
+  const D4 d1x = mli * hi[0], d1y = mli * hi[1], d1z = mli * hi[2];
+  const D4 p2x = rx + kj * hjx, p2y = ry + kj * hjy, p2z = rz + kj * hjz;
+  const D4 d2x = mlj * hjx, d2y = mlj * hjy, d2z = mlj * hjz;
+  const D4 wx = p1x - p2x, wy = p1y - p2y, wz = p1z - p2z;
+  const D4 a = li * li;
+  const D4 e = lj * lj;
+  const D4 b = (d1x * d2x + d1y * d2y) + d1z * d2z;
+  const D4 c = (d1x * wx + d1y * wy) + d1z * wz;
+  const D4 f = (d2x * wx + d2y * wy) + d2z * wz;
+  const D4 denom = a * e - b * b;  // >= 0; 0 when parallel
+  D4 s = select(denom > splat_d(1e-12) * a * e, clamp01((b * f - c * e) / denom), zero);
+  D4 t = (b * s + f) / e;
+  const MD4 below = t < zero;
+  const MD4 above = and_not(t > one, below);
+  s = select(below, clamp01((-c) / a), select(above, clamp01((b - c) / a), s));
+  t = select(below, zero, select(above, one, t));
+  return {(p2x + t * d2x) - (p1x + s * d1x), (p2y + t * d2y) - (p1y + s * d1y),
+          (p2z + t * d2z) - (p1z + s * d1z), s};
+}
+
+// Stage C over the candidates gathered: closest points, then the pushes, eight at a time, each
+// added to its fish's sum in list order. Empties the buffer.
+inline void contacts(Contacts& k, NeighbourSums* out) {
+  const int n = k.n;
+  if (n == 0) return;
+  const int padded = (n + kLanes - 1) / kLanes * kLanes;
+  for (int q = n; q < padded; ++q) {  // pad with a real pair; its push is not added
+    for (int field = 0; field < kCFields; ++field) k.c[field][q] = k.c[field][0];
+  }
+  const D4 snout = splat_d(kSnoutOffset);
+  for (int q = 0; q < padded; q += 4) {
+    const D4 hi[3] = {load_d(k.c[kCix] + q), load_d(k.c[kCiy] + q), load_d(k.c[kCiz] + q)};
+    const D4 li = load_d(k.c[kCli] + q);
+    const D4 hjx = load_d(k.c[kChx] + q), hjy = load_d(k.c[kChy] + q), hjz = load_d(k.c[kChz] + q);
+    const D4 lj = load_d(k.c[kCl] + q);
+    const AxisGap now = axis_gap(load_d(k.c[kCx] + q), load_d(k.c[kCy] + q), load_d(k.c[kCz] + q), hi, li, hjx,
+                                 hjy, hjz, lj);
+    const AxisGap later = axis_gap(load_d(k.c[kClx] + q), load_d(k.c[kCly] + q), load_d(k.c[kClz] + q), hi, li,
+                                   hjx, hjy, hjz, lj);
+    store_d(k.gap[kGx] + q, now.x);
+    store_d(k.gap[kGy] + q, now.y);
+    store_d(k.gap[kGz] + q, now.z);
+    store_d(k.gap[kGlx] + q, later.x);
+    store_d(k.gap[kGly] + q, later.y);
+    store_d(k.gap[kGlz] + q, later.z);
+    store_d(k.gap[kGahead] + q, snout - now.s);
+  }
+  // Personal space: bodies are rods, so it is measured between the two body axes. Inside
+  // collision_distance the push away grows linearly to 1 at contact. Where the bodies are
+  // closest now sets the push's direction and where it acts; how deep it is uses the smaller of
+  // the gap now and kLookAhead seconds on, if both keep their velocities: a fish reacts to a
+  // neighbour closing in before it arrives. (Taking the minimum keeps the push continuous in
+  // the state, which a switch between the two would not.)
+  const F8 one = splat(1.0f), zero = splat(0.0f);
+  alignas(32) float term[3][kLanes];
+  for (int q = 0; q < padded; q += kLanes) {
+    const F8 personal = load(k.c[kCpersonal] + q);
+    const F8 hx = load(k.c[kCix] + q), hy = load(k.c[kCiy] + q), hz = load(k.c[kCiz] + q);
+    const F8 gx = load(k.gap[kGx] + q), gy = load(k.gap[kGy] + q), gz = load(k.gap[kGz] + q);
+    const F8 lx = load(k.gap[kGlx] + q), ly = load(k.gap[kGly] + q), lz = load(k.gap[kGlz] + q);
+    const F8 g_now = sqrt((gx * gx + gy * gy) + gz * gz);
+    const F8 g = min(g_now, sqrt((lx * lx + ly * ly) + lz * lz));
+    // Axes that touch exactly have no gap direction; push along the centres' line instead.
+    const M8 apart = g_now > splat(1e-6f) * personal;
+    const F8 d = load(k.c[kCd] + q);
+    const F8 ax = select(apart, gx / g_now, load(k.c[kCx] + q) / d);
+    const F8 ay = select(apart, gy / g_now, load(k.c[kCy] + q) / d);
+    const F8 az = select(apart, gz / g_now, load(k.c[kCz] + q) / d);
+    const F8 depth = one - g / personal;
+    const F8 push_x = -ax * depth, push_y = -ay * depth, push_z = -az * depth;
+    // A fish turns about its reference point, so turning away from a contact behind that
+    // point would swing its tail into the neighbour. The push across the body fades out as the
+    // contact moves from 0.1 L ahead of the reference point to 0.1 L behind it, leaving the
+    // part along the body (speed up, slow down); the neighbour, whose front is the part in
+    // contact, does the turning.
+    const F8 along_push = (push_x * hx + push_y * hy) + push_z * hz;
+    const F8 w = (load(k.gap[kGahead] + q) + splat(0.1f)) / splat(0.2f);
+    const F8 across_weight = select(w < zero, zero, select(one < w, one, w));
+    // Outside personal space nothing is added: +0 added to a sum that starts at +0 changes
+    // no bit.
+    const M8 inside = g < personal;
+    store(term[0], select(inside, along_push * hx + across_weight * (push_x - along_push * hx), zero));
+    store(term[1], select(inside, along_push * hy + across_weight * (push_y - along_push * hy), zero));
+    store(term[2], select(inside, along_push * hz + across_weight * (push_z - along_push * hz), zero));
+    const int lanes = n - q < kLanes ? n - q : kLanes;
+    for (int l = 0; l < lanes; ++l) {
+      float* sum = out[k.owner[q + l]].personal_space;
+      for (int a = 0; a < 3; ++a) sum[a] += term[a][l];
+    }
+  }
+  k.n = 0;
+}
+
+// Stage B over list entries [0, n), whose first list position is `base`.
+inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, int n, int base, LaneSums& sums,
+                         int owner, NeighbourSums* out) {
+  Contacts& k = b.contacts;
+  if (k.n + n + kLanes > kContactCapacity) contacts(k, out);  // room for every entry
+  const F8 zero = splat(0.0f);
+  const F8 px = splat(f.p[0]), py = splat(f.p[1]), pz = splat(f.p[2]);
+  const F8 hix = splat(f.h[0]), hiy = splat(f.h[1]), hiz = splat(f.h[2]);
+  const F8 li = splat(f.length), si = splat(f.speed);
+  const F8 optimal = splat(f.optimal), cos_half = splat(f.cos_half_view);
+  const F8 personal = splat(f.personal);
+  const F8 ahead_tip = splat(float(kSnoutOffset)), behind_tip = splat(float(kSnoutOffset - 1.0));
+  const F8 look = splat(kLookAhead), relative = splat(1e-4f);
+  const F8 lane = load(kLaneIndex);
+  const F8 li_personal = splat(f.personal);
+  for (int p = 0; p < n; p += kLanes) {
+    const M8 valid = lanes_below(n - p);
+    const int* j = b.j + p;
+    // r and d2 again, the same operations as in stage A: the same bits.
+    const F8 dx = gather(data.x, j) - px, dy = gather(data.y, j) - py, dz = gather(data.z, j) - pz;
+    const F8 d2 = (dx * dx + dy * dy) + dz * dz;
+    const F8 d = sqrt(d2);
+    const F8 rx = dx / d, ry = dy / d, rz = dz / d;
+    const F8 hjx = gather(data.hx, j), hjy = gather(data.hy, j), hjz = gather(data.hz, j);
+
+    // Nearest neighbour in every direction: the first at the smallest distance.
+    const M8 closer = valid & (d2 < sums.nearest_d2);
+    sums.nearest_d2 = select(closer, d2, sums.nearest_d2);
+    sums.nearest_position = select(closer, splat(float(base + p)) + lane, sums.nearest_position);
+    sums.nearest_r[0] = select(closer, dx, sums.nearest_r[0]);
+    sums.nearest_r[1] = select(closer, dy, sums.nearest_r[1]);
+    sums.nearest_r[2] = select(closer, dz, sums.nearest_r[2]);
+
+    // The eyes see all but a blind sector behind; the lateral line (personal space) senses
+    // all round.
+    const F8 along = (dx * hix + dy * hiy) + dz * hiz;
+    const M8 visible = valid & (along >= d * cos_half);
+    sums.visible += __builtin_popcount(bits(visible));
+    sums.heading[0] = sums.heading[0] + select(visible, hjx, zero);
+    sums.heading[1] = sums.heading[1] + select(visible, hjy, zero);
+    sums.heading[2] = sums.heading[2] + select(visible, hjz, zero);
+    const F8 stretch = d - optimal;
+    sums.spring[0] = sums.spring[0] + select(visible, stretch * rx, zero);
+    sums.spring[1] = sums.spring[1] + select(visible, stretch * ry, zero);
+    sums.spring[2] = sums.spring[2] + select(visible, stretch * rz, zero);
+
+    // Can the axes be within personal space, now or kLookAhead on? Projected on any unit
+    // axis u, two segments are at least as far apart as their projections (separating axis):
+    // fish i's axis spans li [kSnoutOffset - 1, kSnoutOffset] (h_i . u) about its reference
+    // point, fish j's likewise, and the centres r . u apart, or (r + closing) . u later. Two
+    // axes u are tried: along r, and across fish i's heading toward j (fish side by side). A
+    // pair whose gap is sure to be at least the collision distance, by a margin far above
+    // float rounding, is skipped: the closest-point test would find no push (this changes
+    // nothing in the results).
+    const F8 lj = gather(data.length, j), sj = gather(data.speed, j);
+    const F8 cx = look * (sj * hjx - si * hix), cy = look * (sj * hjy - si * hiy), cz = look * (sj * hjz - si * hiz);
+    M8 candidate = valid;
+    if (!data.exhaustive_contacts) {
+      const F8 ai = (hix * rx + hiy * ry) + hiz * rz;
+      const F8 aj = (hjx * rx + hjy * ry) + hjz * rz;
+      const F8 extent_i = li * max(ahead_tip * ai, behind_tip * ai);
+      const F8 extent_j = lj * max(-(behind_tip * aj), -(ahead_tip * aj));
+      const F8 closing_u = (cx * rx + cy * ry) + cz * rz;
+      const F8 separation = (d + min(closing_u, zero)) - extent_i - extent_j;
+      const F8 qx = dx - along * hix, qy = dy - along * hiy, qz = dz - along * hiz;  // r across h_i
+      const F8 q2 = (qx * qx + qy * qy) + qz * qz;
+      const F8 q = sqrt(q2);
+      const F8 bj = (hjx * qx + hjy * qy) + hjz * qz;
+      const F8 extent_q = lj * max(-(behind_tip * bj), -(ahead_tip * bj));
+      const F8 closing_q = (cx * qx + cy * qy) + cz * qz;
+      const F8 separation_q = (q2 + min(closing_q, zero)) - extent_q;  // times q
+      const F8 threshold = personal + relative * (((d + li) + lj) + look * (si + sj));
+      candidate = and_not(and_not(valid, separation > threshold), separation_q > threshold * q);
+    }
+    const int mask = bits(candidate);
+    const auto pack = pack_permutation(mask);
+    float* c[kCFields];
+    for (int field = 0; field < kCFields; ++field) c[field] = k.c[field] + k.n;
+    pack_store(c[kCx], dx, pack);
+    pack_store(c[kCy], dy, pack);
+    pack_store(c[kCz], dz, pack);
+    pack_store(c[kClx], dx + cx, pack);
+    pack_store(c[kCly], dy + cy, pack);
+    pack_store(c[kClz], dz + cz, pack);
+    pack_store(c[kChx], hjx, pack);
+    pack_store(c[kChy], hjy, pack);
+    pack_store(c[kChz], hjz, pack);
+    pack_store(c[kCl], lj, pack);
+    pack_store(c[kCd], d, pack);
+    pack_store(c[kCix], hix, pack);
+    pack_store(c[kCiy], hiy, pack);
+    pack_store(c[kCiz], hiz, pack);
+    pack_store(c[kCli], li, pack);
+    pack_store(c[kCpersonal], li_personal, pack);
+    for (int l = 0; l < kLanes; ++l) k.owner[k.n + l] = owner;
+    k.n += __builtin_popcount(mask);
+  }
+}
+
+// Lanes combined in a fixed order: ((0 + 1) + (2 + 3)) + ((4 + 5) + (6 + 7)).
+inline float lane_total(F8 a) {
+  alignas(32) float l[kLanes];
+  store(l, a);
+  return ((l[0] + l[1]) + (l[2] + l[3])) + ((l[4] + l[5]) + (l[6] + l[7]));
+}
+
+// Stage A for one fish: the candidates in the grid rows round it, within its perception
+// radius, left-packed into the batch; full batches go through stage B as they fill.
+inline void sense_one(const NeighbourData& data, const Self& f, Scratch& b, LaneSums& sums, int owner,
+                      NeighbourSums* out) {
+  const float* const xs = data.x;
+  const float* const ys = data.y;
+  const float* const zs = data.z;
+  const GridView& g = data.grid;
+  const float radius = data.perception_radius * f.length;
+  // The rows of cells that the cube round the fish meets (grid_view.h).
+  const float reach = radius + radius * 1e-5f;
+  int first[3], count[3];
+  for (int a = 0; a < 3; ++a) grid_axis_span(g, a, f.p[a] - reach, f.p[a] + reach, &first[a], &count[a]);
+  const int nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
+  const int x_end = first[0] + count[0];
+  const int rows_y = count[0] && count[2] ? count[1] : 0;
+  const F8 px = splat(f.p[0]), py = splat(f.p[1]), pz = splat(f.p[2]);
+  const F8 radius2 = splat(f.radius2), zero = splat(0.0f);
+  int n = 0;     // entries in the current batch
+  int base = 0;  // list position of its first entry
+  for (int kz = 0; kz < count[2]; ++kz) {
+    const int z = first[2] + kz >= nz ? first[2] + kz - nz : first[2] + kz;
+    for (int ky = 0; ky < rows_y; ++ky) {
+      const int y = first[1] + ky >= ny ? first[1] + ky - ny : first[1] + ky;
+      const int row = nx * (y + ny * z);
+      // Along x one run, or two where a periodic row wraps round.
+      int runs[2][2] = {{g.cell_start[row + first[0]], g.cell_start[row + (x_end > nx ? nx : x_end)]},
+                        {g.cell_start[row], g.cell_start[row + (x_end > nx ? x_end - nx : 0)]}};
+      for (int r = 0; r < (x_end > nx ? 2 : 1); ++r) {
+        // In pieces that fit in the batch whatever passes, so the inner loop makes no call.
+        for (int piece = runs[r][0]; piece < runs[r][1]; piece += kBatch - kLanes) {
+          const int end = piece + (kBatch - kLanes) < runs[r][1] ? piece + (kBatch - kLanes) : runs[r][1];
+          if (n + (end - piece) > kBatch) {  // no room: process the whole packs of eight, keep the rest
+            const int done = n / kLanes * kLanes;
+            sensed_batch(data, f, b, done, base, sums, owner, out);
+            for (int k = done; k < n; ++k) b.j[k - done] = b.j[k];
+            base += done;
+            n -= done;
+          }
+          for (int j0 = piece; j0 < end; j0 += kLanes) {
+            const F8 dx = load(xs + j0) - px, dy = load(ys + j0) - py, dz = load(zs + j0) - pz;
+            const F8 d2 = (dx * dx + dy * dy) + dz * dz;
+            // Within range and not at the fish's own place (which also skips the fish itself).
+            const unsigned left = unsigned(end - j0) < unsigned(kLanes) ? unsigned(end - j0) : unsigned(kLanes);
+            const int mask = bits(and_not(d2 != zero, d2 > radius2)) & int((1u << left) - 1u);
+            pack_store_index(b.j + n, j0, pack_permutation(mask));
+            n += __builtin_popcount(mask);
+          }
+        }
+      }
+    }
+  }
+  // Pad the last pack with harmless values (its lanes are masked).
+  for (int k = n; k < (n + kLanes - 1) / kLanes * kLanes; ++k) b.j[k] = b.j[0];
+  sensed_batch(data, f, b, n, base, sums, owner, out);
+  out[owner].sensed = base + n;
+}
+
+// The sums for the fish in sorted slots [begin, end): each senses from its own slot.
+void sense_neighbours_impl(const NeighbourData& data, int begin, int end, NeighbourSums* out) {
+  Scratch b;
+  b.contacts.n = 0;
+  for (int s = begin; s < end; ++s) {
+    Self f;
+    f.p[0] = data.x[s];
+    f.p[1] = data.y[s];
+    f.p[2] = data.z[s];
+    f.h[0] = data.hx[s];
+    f.h[1] = data.hy[s];
+    f.h[2] = data.hz[s];
+    f.length = data.length[s];
+    f.speed = data.speed[s];
+    const float radius = data.perception_radius * f.length;
+    f.radius2 = radius * radius;
+    f.optimal = data.optimal_distance * f.length;
+    f.personal = data.collision_distance * f.length;
+    f.cos_half_view = data.cos_half_view;
+
+    LaneSums sums;
+    const F8 zero = splat(0.0f);
+    for (int a = 0; a < 3; ++a) sums.heading[a] = sums.spring[a] = sums.nearest_r[a] = zero;
+    sums.nearest_d2 = splat(__builtin_inff());
+    sums.nearest_position = zero;
+    NeighbourSums& o = out[s - begin];
+    for (int a = 0; a < 3; ++a) o.personal_space[a] = 0.0f;  // stage C adds to it, perhaps later
+    sense_one(data, f, b, sums, s - begin, out);
+    if ((s - begin) % kGroup == kGroup - 1) contacts(b.contacts, out);
+
+    for (int a = 0; a < 3; ++a) {
+      o.heading_sum[a] = lane_total(sums.heading[a]);
+      o.spring_sum[a] = lane_total(sums.spring[a]);
+    }
+    alignas(32) float d2[kLanes], position[kLanes], r[3][kLanes];
+    store(d2, sums.nearest_d2);
+    store(position, sums.nearest_position);
+    for (int a = 0; a < 3; ++a) store(r[a], sums.nearest_r[a]);
+    // The lane holding the first of the nearest, without branches.
+    int best = 0;
+    for (int l = 1; l < kLanes; ++l) {
+      const bool better = (d2[l] < d2[best]) | ((d2[l] == d2[best]) & (position[l] < position[best]));
+      best = better ? l : best;
+    }
+    const bool any = d2[best] < __builtin_inff();
+    o.nearest_distance2 = d2[best];
+    for (int a = 0; a < 3; ++a) o.nearest_offset[a] = any ? r[a][best] : 0.0f;
+    o.visible = sums.visible;
+  }
+  contacts(b.contacts, out);
+}
+
+}  // namespace
+}  // namespace shoal

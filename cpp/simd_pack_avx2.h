@@ -1,0 +1,106 @@
+// Eight float lanes and four double lanes on AVX2: one 256-bit register each.
+//
+// The same interface as simd_pack_baseline.h, lane for lane: every operation is one IEEE
+// operation per lane (add, subtract, multiply, divide, square root, compare, select, convert),
+// so a kernel written against it gives the same bits on either path. No fused multiply-add is
+// used, on purpose: a*b+c rounded once differs from a*b rounded, then +c rounded.
+//
+// Include only from a translation unit compiled with -mavx2 (kernels_avx2.cpp). Everything is
+// in an anonymous namespace: each translation unit gets its own copy, so the linker can never
+// hand an AVX2 instruction to the baseline path.
+#pragma once
+
+#if !defined(__AVX2__)
+#error "simd_pack_avx2.h needs -mavx2"
+#endif
+
+#include <immintrin.h>
+
+#include <cstdint>
+
+namespace shoal {
+namespace {
+
+constexpr const char* kSimdPathName = "avx2";
+
+struct F8 { __m256 v; };
+struct M8 { __m256 v; };  // all ones or all zeros per lane
+struct D4 { __m256d v; };
+struct MD4 { __m256d v; };
+
+inline F8 splat(float a) { return {_mm256_set1_ps(a)}; }
+inline F8 load(const float* p) { return {_mm256_loadu_ps(p)}; }
+inline void store(float* p, F8 a) { _mm256_storeu_ps(p, a.v); }
+inline F8 operator+(F8 a, F8 b) { return {_mm256_add_ps(a.v, b.v)}; }
+inline F8 operator-(F8 a, F8 b) { return {_mm256_sub_ps(a.v, b.v)}; }
+inline F8 operator*(F8 a, F8 b) { return {_mm256_mul_ps(a.v, b.v)}; }
+inline F8 operator/(F8 a, F8 b) { return {_mm256_div_ps(a.v, b.v)}; }
+inline F8 operator-(F8 a) { return {_mm256_xor_ps(a.v, _mm256_set1_ps(-0.0f))}; }
+inline F8 sqrt(F8 a) { return {_mm256_sqrt_ps(a.v)}; }
+inline F8 truncate(F8 a) {  // toward zero, for |a| < 2^31
+  return {_mm256_cvtepi32_ps(_mm256_cvttps_epi32(a.v))};
+}
+// std::min / std::max semantics: min(a, b) = b < a ? b : a, max(a, b) = a < b ? b : a.
+inline F8 min(F8 a, F8 b) { return {_mm256_min_ps(b.v, a.v)}; }
+inline F8 max(F8 a, F8 b) { return {_mm256_max_ps(b.v, a.v)}; }
+inline M8 operator<(F8 a, F8 b) { return {_mm256_cmp_ps(a.v, b.v, _CMP_LT_OQ)}; }
+inline M8 operator<=(F8 a, F8 b) { return {_mm256_cmp_ps(a.v, b.v, _CMP_LE_OQ)}; }
+inline M8 operator>(F8 a, F8 b) { return {_mm256_cmp_ps(a.v, b.v, _CMP_GT_OQ)}; }
+inline M8 operator>=(F8 a, F8 b) { return {_mm256_cmp_ps(a.v, b.v, _CMP_GE_OQ)}; }
+inline M8 operator!=(F8 a, F8 b) { return {_mm256_cmp_ps(a.v, b.v, _CMP_NEQ_UQ)}; }
+inline M8 operator&(M8 a, M8 b) { return {_mm256_and_ps(a.v, b.v)}; }
+inline M8 operator|(M8 a, M8 b) { return {_mm256_or_ps(a.v, b.v)}; }
+inline M8 and_not(M8 a, M8 b) { return {_mm256_andnot_ps(b.v, a.v)}; }  // a & ~b
+inline F8 select(M8 m, F8 a, F8 b) { return {_mm256_blendv_ps(b.v, a.v, m.v)}; }  // m ? a : b
+inline int bits(M8 m) { return _mm256_movemask_ps(m.v); }
+inline M8 lanes_below(int k) {  // lane l is set when l < k
+  const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  return {_mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(k), iota))};
+}
+inline F8 gather(const float* base, const int* index) {
+  return {_mm256_i32gather_ps(base, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(index)), 4)};
+}
+
+// Left-packing: the lanes whose bit is set in `mask`, in lane order, written to dst[0..]; up
+// to eight values are written whatever the mask, so dst needs room for eight.
+// The table is built at compile time (constexpr): nothing in this translation unit may run
+// before the CPU has been checked for AVX2, not even a static initialiser.
+struct PackTable {
+  alignas(64) std::uint8_t lanes[256][8]{};
+  constexpr PackTable() {
+    for (int m = 0; m < 256; ++m) {
+      int n = 0;
+      for (int l = 0; l < 8; ++l) {
+        if (m & (1 << l)) lanes[m][n++] = std::uint8_t(l);
+      }
+    }
+  }
+};
+constexpr PackTable kPackTable;
+
+inline __m256i pack_permutation(int mask) {
+  return _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(kPackTable.lanes[mask])));
+}
+inline void pack_store(float* dst, F8 a, __m256i permutation) {
+  _mm256_storeu_ps(dst, _mm256_permutevar8x32_ps(a.v, permutation));
+}
+inline void pack_store_index(int* dst, int base, __m256i permutation) {
+  const __m256i index = _mm256_add_epi32(_mm256_set1_epi32(base), permutation);
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst), index);
+}
+
+inline D4 splat_d(double a) { return {_mm256_set1_pd(a)}; }
+inline D4 load_d(const float* p) { return {_mm256_cvtps_pd(_mm_loadu_ps(p))}; }  // exact
+inline void store_d(float* p, D4 a) { _mm_storeu_ps(p, _mm256_cvtpd_ps(a.v)); }  // round to nearest
+inline D4 operator+(D4 a, D4 b) { return {_mm256_add_pd(a.v, b.v)}; }
+inline D4 operator-(D4 a, D4 b) { return {_mm256_sub_pd(a.v, b.v)}; }
+inline D4 operator*(D4 a, D4 b) { return {_mm256_mul_pd(a.v, b.v)}; }
+inline D4 operator/(D4 a, D4 b) { return {_mm256_div_pd(a.v, b.v)}; }
+inline D4 operator-(D4 a) { return {_mm256_xor_pd(a.v, _mm256_set1_pd(-0.0))}; }
+inline MD4 operator<(D4 a, D4 b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_LT_OQ)}; }
+inline MD4 operator>(D4 a, D4 b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_GT_OQ)}; }
+inline MD4 and_not(MD4 a, MD4 b) { return {_mm256_andnot_pd(b.v, a.v)}; }
+inline D4 select(MD4 m, D4 a, D4 b) { return {_mm256_blendv_pd(b.v, a.v, m.v)}; }
+
+}  // namespace
+}  // namespace shoal

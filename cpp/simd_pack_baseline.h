@@ -1,0 +1,110 @@
+// Eight float lanes and four double lanes on baseline x86-64 (SSE2): each a pair of 128-bit
+// registers.
+//
+// The same interface as simd_pack_avx2.h, lane for lane, with the same IEEE operation per lane,
+// so a kernel written against it gives the same bits on either path. SSE2 has no variable
+// shuffle or gather, so those are done lane by lane from memory: the values are the same.
+//
+// Everything is in an anonymous namespace: each translation unit gets its own copy.
+#pragma once
+
+#include <emmintrin.h>
+
+#include <cstdint>
+
+namespace shoal {
+namespace {
+
+constexpr const char* kSimdPathName = "baseline";
+
+struct F8 { __m128 lo, hi; };
+struct M8 { __m128 lo, hi; };  // all ones or all zeros per lane
+struct D4 { __m128d lo, hi; };
+struct MD4 { __m128d lo, hi; };
+
+inline F8 splat(float a) { return {_mm_set1_ps(a), _mm_set1_ps(a)}; }
+inline F8 load(const float* p) { return {_mm_loadu_ps(p), _mm_loadu_ps(p + 4)}; }
+inline void store(float* p, F8 a) {
+  _mm_storeu_ps(p, a.lo);
+  _mm_storeu_ps(p + 4, a.hi);
+}
+inline F8 operator+(F8 a, F8 b) { return {_mm_add_ps(a.lo, b.lo), _mm_add_ps(a.hi, b.hi)}; }
+inline F8 operator-(F8 a, F8 b) { return {_mm_sub_ps(a.lo, b.lo), _mm_sub_ps(a.hi, b.hi)}; }
+inline F8 operator*(F8 a, F8 b) { return {_mm_mul_ps(a.lo, b.lo), _mm_mul_ps(a.hi, b.hi)}; }
+inline F8 operator/(F8 a, F8 b) { return {_mm_div_ps(a.lo, b.lo), _mm_div_ps(a.hi, b.hi)}; }
+inline F8 operator-(F8 a) {
+  const __m128 sign = _mm_set1_ps(-0.0f);
+  return {_mm_xor_ps(a.lo, sign), _mm_xor_ps(a.hi, sign)};
+}
+inline F8 sqrt(F8 a) { return {_mm_sqrt_ps(a.lo), _mm_sqrt_ps(a.hi)}; }
+inline F8 truncate(F8 a) {  // toward zero, for |a| < 2^31
+  return {_mm_cvtepi32_ps(_mm_cvttps_epi32(a.lo)), _mm_cvtepi32_ps(_mm_cvttps_epi32(a.hi))};
+}
+// std::min / std::max semantics: min(a, b) = b < a ? b : a, max(a, b) = a < b ? b : a.
+inline F8 min(F8 a, F8 b) { return {_mm_min_ps(b.lo, a.lo), _mm_min_ps(b.hi, a.hi)}; }
+inline F8 max(F8 a, F8 b) { return {_mm_max_ps(b.lo, a.lo), _mm_max_ps(b.hi, a.hi)}; }
+inline M8 operator<(F8 a, F8 b) { return {_mm_cmplt_ps(a.lo, b.lo), _mm_cmplt_ps(a.hi, b.hi)}; }
+inline M8 operator<=(F8 a, F8 b) { return {_mm_cmple_ps(a.lo, b.lo), _mm_cmple_ps(a.hi, b.hi)}; }
+inline M8 operator>(F8 a, F8 b) { return {_mm_cmpgt_ps(a.lo, b.lo), _mm_cmpgt_ps(a.hi, b.hi)}; }
+inline M8 operator>=(F8 a, F8 b) { return {_mm_cmpge_ps(a.lo, b.lo), _mm_cmpge_ps(a.hi, b.hi)}; }
+inline M8 operator!=(F8 a, F8 b) { return {_mm_cmpneq_ps(a.lo, b.lo), _mm_cmpneq_ps(a.hi, b.hi)}; }
+inline M8 operator&(M8 a, M8 b) { return {_mm_and_ps(a.lo, b.lo), _mm_and_ps(a.hi, b.hi)}; }
+inline M8 operator|(M8 a, M8 b) { return {_mm_or_ps(a.lo, b.lo), _mm_or_ps(a.hi, b.hi)}; }
+inline M8 and_not(M8 a, M8 b) { return {_mm_andnot_ps(b.lo, a.lo), _mm_andnot_ps(b.hi, a.hi)}; }  // a & ~b
+inline F8 select(M8 m, F8 a, F8 b) {  // m ? a : b
+  return {_mm_or_ps(_mm_and_ps(m.lo, a.lo), _mm_andnot_ps(m.lo, b.lo)),
+          _mm_or_ps(_mm_and_ps(m.hi, a.hi), _mm_andnot_ps(m.hi, b.hi))};
+}
+inline int bits(M8 m) { return _mm_movemask_ps(m.lo) | (_mm_movemask_ps(m.hi) << 4); }
+inline M8 lanes_below(int k) {  // lane l is set when l < k
+  const __m128i n = _mm_set1_epi32(k);
+  return {_mm_castsi128_ps(_mm_cmpgt_epi32(n, _mm_setr_epi32(0, 1, 2, 3))),
+          _mm_castsi128_ps(_mm_cmpgt_epi32(n, _mm_setr_epi32(4, 5, 6, 7)))};
+}
+inline F8 gather(const float* base, const int* index) {
+  return {_mm_setr_ps(base[index[0]], base[index[1]], base[index[2]], base[index[3]]),
+          _mm_setr_ps(base[index[4]], base[index[5]], base[index[6]], base[index[7]])};
+}
+
+// Left-packing: the lanes whose bit is set in `mask`, in lane order, written to dst[0..].
+struct PackLanes {
+  int mask;
+};
+inline PackLanes pack_permutation(int mask) { return {mask}; }
+inline void pack_store(float* dst, F8 a, PackLanes p) {
+  alignas(16) float lane[8];
+  store(lane, a);
+  int n = 0;
+  for (int m = p.mask; m; m &= m - 1) dst[n++] = lane[__builtin_ctz(m)];
+}
+inline void pack_store_index(int* dst, int base, PackLanes p) {
+  int n = 0;
+  for (int m = p.mask; m; m &= m - 1) dst[n++] = base + __builtin_ctz(m);
+}
+
+inline D4 splat_d(double a) { return {_mm_set1_pd(a), _mm_set1_pd(a)}; }
+inline D4 load_d(const float* p) {  // exact
+  const __m128 f = _mm_loadu_ps(p);
+  return {_mm_cvtps_pd(f), _mm_cvtps_pd(_mm_movehl_ps(f, f))};
+}
+inline void store_d(float* p, D4 a) {  // round to nearest
+  _mm_storeu_ps(p, _mm_movelh_ps(_mm_cvtpd_ps(a.lo), _mm_cvtpd_ps(a.hi)));
+}
+inline D4 operator+(D4 a, D4 b) { return {_mm_add_pd(a.lo, b.lo), _mm_add_pd(a.hi, b.hi)}; }
+inline D4 operator-(D4 a, D4 b) { return {_mm_sub_pd(a.lo, b.lo), _mm_sub_pd(a.hi, b.hi)}; }
+inline D4 operator*(D4 a, D4 b) { return {_mm_mul_pd(a.lo, b.lo), _mm_mul_pd(a.hi, b.hi)}; }
+inline D4 operator/(D4 a, D4 b) { return {_mm_div_pd(a.lo, b.lo), _mm_div_pd(a.hi, b.hi)}; }
+inline D4 operator-(D4 a) {
+  const __m128d sign = _mm_set1_pd(-0.0);
+  return {_mm_xor_pd(a.lo, sign), _mm_xor_pd(a.hi, sign)};
+}
+inline MD4 operator<(D4 a, D4 b) { return {_mm_cmplt_pd(a.lo, b.lo), _mm_cmplt_pd(a.hi, b.hi)}; }
+inline MD4 operator>(D4 a, D4 b) { return {_mm_cmpgt_pd(a.lo, b.lo), _mm_cmpgt_pd(a.hi, b.hi)}; }
+inline MD4 and_not(MD4 a, MD4 b) { return {_mm_andnot_pd(b.lo, a.lo), _mm_andnot_pd(b.hi, a.hi)}; }
+inline D4 select(MD4 m, D4 a, D4 b) {
+  return {_mm_or_pd(_mm_and_pd(m.lo, a.lo), _mm_andnot_pd(m.lo, b.lo)),
+          _mm_or_pd(_mm_and_pd(m.hi, a.hi), _mm_andnot_pd(m.hi, b.hi))};
+}
+
+}  // namespace
+}  // namespace shoal

@@ -1,0 +1,72 @@
+#include "simd_path.h"
+
+#include <atomic>
+#include <cstdlib>
+#include <stdexcept>
+
+namespace shoal {
+
+namespace {
+
+bool cpu_runs_avx2() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+}
+
+const Kernels* best() { return cpu_runs_avx2() ? &kKernelsAvx2 : &kKernelsBaseline; }
+
+const char* environment_value() {
+  const char* v = std::getenv("SHOAL_SIMD");
+  return v && *v ? v : nullptr;
+}
+
+const Kernels* from_environment() {
+  const char* v = environment_value();
+  if (v && std::string(v) == "baseline") return &kKernelsBaseline;
+  return best();  // "avx2", "auto", unset, or a name we warn about
+}
+
+std::atomic<const Kernels*>& active() {
+  static std::atomic<const Kernels*> path{from_environment()};
+  return path;
+}
+
+std::atomic<bool> early_outs{true};
+
+}  // namespace
+
+const Kernels& kernels() { return *active().load(std::memory_order_relaxed); }
+
+std::vector<std::string> available_simd_paths() {
+  std::vector<std::string> paths{kKernelsBaseline.name};
+  if (cpu_runs_avx2()) paths.push_back(kKernelsAvx2.name);
+  return paths;
+}
+
+void set_simd_path(const std::string& name) {
+  if (name == "auto") {
+    active().store(best());
+  } else if (name == "baseline") {
+    active().store(&kKernelsBaseline);
+  } else if (name == "avx2") {
+    if (!cpu_runs_avx2()) throw std::invalid_argument("simd path avx2 needs a CPU with AVX2 and FMA, and this one lacks at least one of them");
+    active().store(&kKernelsAvx2);
+  } else {
+    throw std::invalid_argument("simd path must be 'auto', 'baseline' or 'avx2', got '" + name + "'");
+  }
+}
+
+std::string simd_environment_problem() {
+  const char* v = environment_value();
+  if (!v) return "";
+  const std::string s(v);
+  if (s == "auto" || s == "baseline") return "";
+  if (s == "avx2") return cpu_runs_avx2() ? "" : "SHOAL_SIMD=avx2, but this CPU lacks AVX2 or FMA: running the baseline path";
+  return "SHOAL_SIMD must be 'auto', 'baseline' or 'avx2', got '" + s + "': running the " +
+         std::string(best()->name) + " path";
+}
+
+void set_contact_early_outs(bool enabled) { early_outs.store(enabled); }
+bool contact_early_outs() { return early_outs.load(std::memory_order_relaxed); }
+
+}  // namespace shoal

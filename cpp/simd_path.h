@@ -1,0 +1,53 @@
+// Run-time choice between the SIMD paths of the kernels.
+//
+// Each kernel is compiled twice from one source: for baseline x86-64 (SSE2, which every
+// x86-64 CPU has) and for AVX2. The AVX2 path runs when the CPU has AVX2 and FMA, unless the
+// environment variable SHOAL_SIMD=baseline (or set_simd_path) asks for the baseline. Both
+// paths do the same IEEE operations in the same order, lane for lane, and sum lanes in a fixed
+// order, so a school steps to the same bits on either; only the speed differs.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "neighbour_kernel.h"
+
+namespace shoal {
+
+/// One path's kernels. Plain data: the AVX2 table may be read, and its functions called, only
+/// after the CPU check.
+struct Kernels {
+  const char* name;  // "baseline" or "avx2"
+  /// The sums of the fish in sorted slots [begin, end), into out[0, end - begin).
+  void (*sense_neighbours)(const NeighbourData& data, int begin, int end, NeighbourSums* out);
+  /// Bone angles (rad) of `count` fish: out[10 i + k] = scale[i] sin(phase[i] - delay[k])
+  /// amplitude[k] + bend[i] arc[k], from the wave's per-bone cos(delay), sin(delay).
+  void (*wave_angles)(const float* phase, const float* scale, const float* bend, int count,
+                      const float* amplitude, const float* cos_delay, const float* sin_delay,
+                      const float* arc, float* out_angles);
+};
+
+extern const Kernels kKernelsBaseline;
+extern const Kernels kKernelsAvx2;
+
+/// The kernels of the path in use. The first call picks it: AVX2 if the CPU can run it and
+/// SHOAL_SIMD is not "baseline".
+const Kernels& kernels();
+
+/// Paths this CPU can run, baseline first.
+std::vector<std::string> available_simd_paths();
+
+/// Switches path: "baseline", "avx2", or "auto" (the best this CPU runs). Throws
+/// std::invalid_argument for another name or a path the CPU cannot run.
+void set_simd_path(const std::string& name);
+
+/// What SHOAL_SIMD asked for and could not be honoured (an unknown name, or AVX2 on a CPU
+/// without it), or empty.
+std::string simd_environment_problem();
+
+/// Whether the personal-space test takes its exact early-outs (default true); false runs the
+/// full closest-point test for every sensed pair, for tests that the early-outs change nothing.
+void set_contact_early_outs(bool enabled);
+bool contact_early_outs();
+
+}  // namespace shoal

@@ -1,0 +1,87 @@
+#include "uniform_grid.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace shoal {
+
+namespace {
+
+// The cell budget: about four cells a point, and never less than 16^3. A school's bounding box
+// holds far fewer at the cell sizes the school uses; only points scattered much wider than
+// their spacing need more, and then the grid wraps round (periodic) instead.
+std::int64_t cell_budget(int count) { return std::max<std::int64_t>(4096, 4 * std::int64_t(count)); }
+
+}  // namespace
+
+GridView UniformGrid::view() const {
+  GridView g;
+  g.cell_start = cell_start_.data();
+  for (int a = 0; a < 3; ++a) {
+    g.dims[a] = dims_[a];
+    g.origin[a] = origin_[a];
+  }
+  g.inverse_cell_size = inverse_cell_size_;
+  g.periodic = periodic_ ? 1 : 0;
+  return g;
+}
+
+void UniformGrid::build(const float* xyz, int stride, int count, float cell_size) {
+  inverse_cell_size_ = 1.0f / cell_size;
+  const std::int64_t budget = cell_budget(count);
+  if (cell_start_.capacity() < std::size_t(budget) + 1) cell_start_.reserve(std::size_t(budget) + 1);
+
+  // Bounding box; the cell coordinate is monotone, so its cells are the extreme cells.
+  float lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::numeric_limits<float>::infinity();
+    hi[a] = -std::numeric_limits<float>::infinity();
+  }
+  for (int i = 0; i < count; ++i) {
+    const float* p = xyz + std::size_t(stride) * i;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = p[a] < lo[a] ? p[a] : lo[a];
+      hi[a] = p[a] > hi[a] ? p[a] : hi[a];
+    }
+  }
+  double cells = 1.0;
+  bool clamped = false;
+  for (int a = 0; a < 3; ++a) {
+    // NaN is never a bound, and with no finite coordinate there is one cell (a NaN point's
+    // coordinate clamps to the low end, its cell index to the grid).
+    origin_[a] = count > 0 && lo[a] <= hi[a] ? lo[a] : 0.0f;
+    const std::int64_t span =
+        std::max<std::int64_t>(1, std::int64_t(grid_cell_coordinate(hi[a], origin_[a], inverse_cell_size_)) + 1);
+    dims_[a] = int(std::min<std::int64_t>(span, budget));
+    clamped = clamped || span > budget;
+    cells *= double(dims_[a]);
+  }
+  // Too wide for the budget: halve the longest side until it fits, and wrap round.
+  periodic_ = clamped || cells > double(budget);
+  while (double(dims_[0]) * dims_[1] * dims_[2] > double(budget)) {
+    const int a = dims_[0] >= dims_[1] && dims_[0] >= dims_[2] ? 0 : (dims_[1] >= dims_[2] ? 1 : 2);
+    dims_[a] = (dims_[a] + 1) / 2;
+  }
+  const int cell_count = dims_[0] * dims_[1] * dims_[2];
+
+  cell_of_point_.resize(count);
+  order_.resize(count);
+  cell_start_.assign(std::size_t(cell_count) + 1, 0);
+  const GridView g = view();
+  for (int i = 0; i < count; ++i) {
+    const float* p = xyz + std::size_t(stride) * i;
+    const int c = grid_cell_index(g, grid_cell_coordinate(p[0], origin_[0], inverse_cell_size_),
+                                  grid_cell_coordinate(p[1], origin_[1], inverse_cell_size_),
+                                  grid_cell_coordinate(p[2], origin_[2], inverse_cell_size_));
+    cell_of_point_[i] = c;
+    ++cell_start_[c + 1];
+  }
+  for (int c = 0; c < cell_count; ++c) cell_start_[c + 1] += cell_start_[c];
+  // Scatter in increasing point index, so each cell's points stay in index order.
+  // cell_start_[c] is the insertion cursor, restored afterwards.
+  for (int i = 0; i < count; ++i) order_[cell_start_[cell_of_point_[i]]++] = i;
+  for (int c = cell_count; c > 0; --c) cell_start_[c] = cell_start_[c - 1];
+  cell_start_[0] = 0;
+}
+
+}  // namespace shoal

@@ -1,0 +1,49 @@
+// Uniform grid over the school, rebuilt every step by a counting sort.
+//
+// Cells are cubes; the grid spans the points' bounding box (grid_view.h for the layout, and
+// for the periodic fallback when the points are spread too wide for the cell budget). The
+// points are counting-sorted by cell, x fastest, so the cells of a row along x are one
+// contiguous run of the sorted order, and a caller that copies its per-point data into that
+// order reads each neighbour row as one contiguous range. Within a cell the points keep
+// their index order: the sorted order, and with it every sum over neighbours, depends on the
+// positions alone. Memory is reserved for the largest count seen: rebuilding allocates
+// nothing.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "grid_view.h"
+
+namespace shoal {
+
+class UniformGrid {
+ public:
+  /// Sorts `count` points into cubic cells of side `cell_size` (m). Point i's coordinates are
+  /// xyz[stride * i + 0, 1, 2] (m).
+  void build(const float* xyz, int stride, int count, float cell_size);
+
+  /// Sorted position -> original point index.
+  const std::vector<int>& order() const { return order_; }
+
+  /// The grid as plain data for the kernels; valid until the next build.
+  GridView view() const;
+
+  /// Calls visit(begin, end) for runs of sorted positions that hold every point within
+  /// `radius` (m) of p (and others, which the caller's distance test rejects), each point once.
+  template <class Visit>
+  void for_each_run(const float p[3], float radius, Visit&& visit) const {
+    grid_for_each_run(view(), p, radius, visit);
+  }
+
+ private:
+  float inverse_cell_size_ = 1.0f;
+  int dims_[3] = {1, 1, 1};
+  float origin_[3] = {0.0f, 0.0f, 0.0f};
+  bool periodic_ = false;
+  std::vector<int> cell_of_point_;  // per original point
+  std::vector<int> cell_start_;     // cells + 1 prefix sums
+  std::vector<int> order_;
+};
+
+}  // namespace shoal

@@ -1,0 +1,139 @@
+"""The SIMD kernels: every path steps a school to the same bits, the module says which path it
+runs, and the exact early-outs of the personal-space test change nothing."""
+
+import hashlib
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import shoal
+import shoal._core as core
+
+SCENARIOS = {
+    "default": dict(count=700, seed=99, wander=0.5),
+    "crowded": dict(count=300, seed=4, optimal_distance=1.0, collision_distance=0.5, heading_spread=3.0),
+    "box": dict(count=200, seed=8, boundary="box", boundary_size=(0.6, 0.5, 0.4), wander=2.0),
+    "mixed_lengths": dict(count=400, seed=5, body_length_spread=0.3, field_of_view=200.0),
+}
+
+
+def digest(traj):
+    h = hashlib.sha256()
+    for name in ["positions", "velocities", "orientations", "bone_angles", "tail_beat_frequency", "phases"]:
+        h.update(getattr(traj, name).tobytes())
+    return h.hexdigest()
+
+
+def cpu_flags():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("flags"):
+                    return set(line.split(":", 1)[1].split())
+    except OSError:
+        pass
+    return set()
+
+
+@pytest.fixture
+def restore_path():
+    before = core.simd_path()
+    yield
+    core.set_simd_path(before)
+    core._set_contact_early_outs(True)
+
+
+def test_module_reports_the_path_it_runs(restore_path):
+    paths = core.simd_paths()
+    assert paths[0] == "baseline" and set(paths) <= {"baseline", "avx2"}
+    assert core.simd_path() in paths
+    flags = cpu_flags()
+    if flags:
+        assert ("avx2" in paths) == ({"avx2", "fma"} <= flags)
+    for path in paths:
+        core.set_simd_path(path)
+        assert core.simd_path() == path
+    core.set_simd_path("auto")
+    assert core.simd_path() == paths[-1]
+
+
+def test_unknown_path_is_refused(restore_path):
+    with pytest.raises(ValueError, match="'auto', 'baseline' or 'avx2', got 'neon'"):
+        core.set_simd_path("neon")
+    if "avx2" not in core.simd_paths():
+        with pytest.raises(ValueError, match="AVX2 and FMA"):
+            core.set_simd_path("avx2")
+
+
+@pytest.mark.parametrize("name", sorted(SCENARIOS))
+def test_every_path_and_thread_count_gives_the_same_trajectory(name, restore_path):
+    params = shoal.SchoolParams(**SCENARIOS[name])
+    digests = {}
+    for path in core.simd_paths():
+        core.set_simd_path(path)
+        for threads in (1, 2, 3):
+            digests[(path, threads)] = digest(shoal.simulate(params, 36, threads=threads))
+    assert len(set(digests.values())) == 1, digests
+
+
+def test_environment_variable_forces_the_baseline(restore_path):
+    params = dict(count=300, seed=12)
+    core.set_simd_path("auto")
+    here = digest(shoal.simulate(shoal.SchoolParams(**params), 24))
+    package_root = os.path.dirname(os.path.dirname(os.path.abspath(shoal.__file__)))
+    script = (
+        "import hashlib, shoal, shoal._core as core\n"
+        "t = shoal.simulate(shoal.SchoolParams(**%r), 24)\n"
+        "h = hashlib.sha256()\n"
+        "for n in ['positions', 'velocities', 'orientations', 'bone_angles', 'tail_beat_frequency', 'phases']:\n"
+        "    h.update(getattr(t, n).tobytes())\n"
+        "print(core.simd_path(), h.hexdigest())\n" % params)
+    env = dict(os.environ, SHOAL_SIMD="baseline", PYTHONPATH=package_root + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    out = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True)
+    path, there = out.stdout.split()
+    assert path == "baseline"
+    assert there == here
+
+
+def test_exact_early_outs_change_nothing(restore_path):
+    # The personal-space test skips pairs whose body axes cannot be within the collision
+    # distance (separating axes, with a margin far above rounding); without the skips every
+    # sensed pair gets the full closest-point test in double, and nothing may change.
+    for name in ("default", "crowded"):
+        params = shoal.SchoolParams(**SCENARIOS[name])
+        core._set_contact_early_outs(True)
+        fast = digest(shoal.simulate(params, 36))
+        core._set_contact_early_outs(False)
+        full = digest(shoal.simulate(params, 36))
+        assert fast == full, name
+
+
+def test_steering_is_the_same_on_every_path(restore_path):
+    school = shoal.School(shoal.SchoolParams(count=500, seed=3))
+    school.advance(24, 24.0)
+    results = []
+    for path in core.simd_paths():
+        core.set_simd_path(path)
+        results.append(school.steering())
+    for other in results[1:]:
+        for key, value in results[0].items():
+            np.testing.assert_array_equal(other[key], value, err_msg=key)
+
+
+def test_grid_finds_neighbours_of_schools_far_apart():
+    # Two groups a kilometre apart: the bounding box is far too big for the cell budget, so the
+    # grid wraps round (periodic) and unrelated fish share cells; neighbours are still exact.
+    rng = np.random.default_rng(0)
+    a = rng.normal(size=(150, 3)) * 0.3
+    b = rng.normal(size=(150, 3)) * 0.3 + [1000.0, -700.0, 30.0]
+    points = np.concatenate([a, b]).astype(np.float32)
+    school = shoal.School(shoal.SchoolParams(count=len(points)))
+    school.set_state(points, np.tile(np.array([[0.4, 0.0, 0.0]], np.float32), (len(points), 1)))
+    radius = 0.25
+    for i in range(0, len(points), 7):
+        d2 = ((points - points[i]) ** 2).sum(axis=1)
+        want = sorted(j for j in np.flatnonzero(d2 <= np.float32(radius) ** 2) if j != i)
+        assert school.neighbours(i, radius) == want
