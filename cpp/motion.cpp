@@ -64,6 +64,10 @@ Kinematics integrate(const Kinematics& now, const FishTraits& fish, const glm::v
   const float alpha = c.drag * c.cruise_speed * l;
   const float speed = (now.speed + dt * (alpha + along)) / (1.0f + c.drag * dt);
   next.speed = std::min(std::max(speed, c.min_speed * l), c.max_speed * l);
+  // A fish cannot swim backwards. The braking that would take it below its slowest speed is
+  // unmet, as an acceleration (solving the speed update for a_t): it turns the fish instead,
+  // so a fish asked to go back the way it came turns round rather than stalling against a wall.
+  const float unmet = std::max(0.0f, (c.min_speed * l - speed) * (1.0f + c.drag * dt) / dt);
 
   // Heading. Across the heading, the steering and a random drift turn the body axis: a normal
   // acceleration a_n turns a body moving at U at omega = |a_n| / U. The drift is rotational
@@ -75,8 +79,17 @@ Kinematics integrate(const Kinematics& now, const FishTraits& fish, const glm::v
   // that the radius limit holds for the path actually swept.
   const float turning_speed = std::max(next.speed, kTurningSpeedFloor * l);
   const float drift = c.wander * turning_speed / std::sqrt(dt);
-  const glm::vec3 normal = steering - along * now.heading +
-                           drift * (noise_left * left + (noise_up / 3.0f) * up);
+  glm::vec3 lateral = steering - along * now.heading;
+  // A fish turns round by yawing, not by looping over the top, and it commits to a side: the
+  // one the request leans to when the turn begins (dead astern: left), kept until it need not
+  // turn round any more, so that a request flickering from side to side cannot stall it.
+  next.turning_round = 0.0f;
+  if (unmet > 0.0f) {
+    next.turning_round = now.turning_round != 0.0f ? now.turning_round
+                                                   : (glm::dot(lateral, left) >= 0.0f ? 1.0f : -1.0f);
+    lateral += (next.turning_round * unmet) * left;
+  }
+  const glm::vec3 normal = lateral + drift * (noise_left * left + (noise_up / 3.0f) * up);
   const float normal_magnitude = glm::length(normal);
   // The turn rate is capped twice: by the muscles (max_turn_rate), and by the tightest
   // routine turn radius R, omega <= U / R.

@@ -67,6 +67,7 @@ void School::spawn() {
   traits_.resize(n);
   state_.resize(n);
   next_.resize(n);
+  step_start_.resize(n);
   double length_sum = 0.0;
   for (int i = 0; i < n; ++i) {
     const std::uint64_t s = spawn_stream(i);
@@ -196,7 +197,7 @@ void School::substep(float dt) {
   for (Predator& p : surroundings_.predators) p.position += dt * p.velocity;
   rebuild_grid(c_.perception_radius * max_length_);
   const SchoolExtent school = extent();
-  surroundings_.goal_direction = goal_direction(goal_, school.centre, mean_length_, c_);
+  surroundings_.goal_direction = goal_direction(goal_, school.centre, mean_length_, c_, &surroundings_.goal_target);
   const float smoothing = c_.turn_smoothing > 0.0f ? 1.0f - std::exp(-dt / c_.turn_smoothing) : 1.0f;
   const std::uint64_t seed = params_.seed;
   const std::uint64_t counter = 4 * substep_;
@@ -212,7 +213,7 @@ void School::substep(float dt) {
       const float noise_left = wander ? float(random_normal(seed, wander_stream(i), counter)) : 0.0f;
       const float noise_up = wander ? float(random_normal(seed, wander_stream(i), counter + 2)) : 0.0f;
       Kinematics next = integrate(now, fish, steering, noise_left, noise_up, dt, smoothing, c_);
-      constrain_move(now.position, &next.position, &next.heading, fish.length, surroundings_, c_);
+      constrain_move(step_start_[i], now.position, &next.position, &next.heading, fish.length, surroundings_, c_);
       next_[i] = next;
     }
   });
@@ -226,6 +227,7 @@ void School::step(double dt_s) {
   }
   const int pieces = int(std::ceil(dt_s / params_.max_substep - 1e-9));
   const float dt = float(dt_s / pieces);
+  for (int i = 0; i < count(); ++i) step_start_[i] = state_[i].position;
   for (int p = 0; p < pieces; ++p) substep(dt);
   time_s_ += dt_s;
 }
@@ -307,6 +309,10 @@ void School::write_yaw_rates(float* out) const {
   for (int i = 0; i < count(); ++i) out[i] = state_[i].yaw_rate;
 }
 
+void School::write_turning_round(float* out) const {
+  for (int i = 0; i < count(); ++i) out[i] = state_[i].turning_round;
+}
+
 void School::set_state(const float* positions, const float* velocities) {
   const int n = count();
   for (int i = 0; i < 3 * n; ++i) {
@@ -340,7 +346,7 @@ SteeringBreakdown School::steering() const {
   sense_neighbours(snapshot_, grid_, c_, 0, count(), senses_.data());
   const SchoolExtent school = extent();
   Surroundings around = surroundings_;
-  around.goal_direction = goal_direction(goal_, school.centre, mean_length_, c_);
+  around.goal_direction = goal_direction(goal_, school.centre, mean_length_, c_, &around.goal_target);
   SteeringBreakdown out;
   out.requests.resize(count());
   out.allocated.resize(count());

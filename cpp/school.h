@@ -53,6 +53,7 @@ class School {
   void write_phases(float* out_rad) const;              // N
   void write_swimming_numbers(float* out) const;        // N
   void write_yaw_rates(float* out_rad_s) const;         // N, smoothed, positive = left
+  void write_turning_round(float* out) const;           // N, +1 / -1 turning round left / right, else 0
 
   /// Replaces positions (m) and velocities (m/s; speed along the direction, which becomes the
   /// heading, clamped to the pitch limit). Throws std::invalid_argument on non-finite values or
@@ -94,6 +95,7 @@ class School {
   std::vector<FishTraits> traits_;
   std::vector<Kinematics> state_;
   std::vector<Kinematics> next_;
+  std::vector<glm::vec3> step_start_;  // m, each fish's position when step() began
   float max_length_ = 0.0f;
   float mean_length_ = 0.0f;
   double time_s_ = 0.0;

@@ -69,7 +69,11 @@ glm::vec3 push_from(const TriangleMesh& mesh, const FishView& fish, const Coeffi
   const float reach = std::max(fish.speed * c.obstacle_lookahead, margin);
   if (margin > 0.0f && mesh.closest_point(fish.position, margin, &point, &normal)) {
     const float distance = glm::length(fish.position - point);
-    const glm::vec3 spring = (c.boundary_strength * (margin - distance)) * normal;
+    // A fish only closes on a surface by heading into it (it swims along its body axis): the
+    // spring is weighted by how squarely it does, and lets go of a fish swimming along or
+    // away from the surface, which would otherwise be held braking at a corner it is passing.
+    const float approach = std::max(0.0f, -glm::dot(fish.heading, normal));
+    const glm::vec3 spring = (approach * c.boundary_strength * (margin - distance)) * normal;
     push += spring;
     const float against = -glm::dot(spring, fish.heading);
     if (against > 0.0f) push += against * clearest_side(mesh, fish, reach);
@@ -140,10 +144,17 @@ glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& 
 
 glm::vec3 seek_goal(const FishView& fish, const Surroundings& s, const Coefficients& c) {
   if (glm::dot(s.goal_direction, s.goal_direction) == 0.0f) return glm::vec3(0.0f);
+  // A goal behind an obstacle does not pull: a school that followed it into a cove whose back
+  // faces the goal would press against the back wall for ever. Unpulled, the school swims on
+  // by its own rules until it comes out where the goal is in sight again, and goes round.
+  float t = 0.0f;
+  glm::vec3 normal;
+  if (s.obstacles && s.obstacles->first_hit(fish.position, s.goal_target, &t, &normal)) return glm::vec3(0.0f);
   return (c.goal_strength * fish.cruise_speed) * (s.goal_direction - fish.heading);
 }
 
-glm::vec3 goal_direction(const Goal& goal, const glm::vec3& centroid, float mean_length, const Coefficients& c) {
+glm::vec3 goal_direction(const Goal& goal, const glm::vec3& centroid, float mean_length, const Coefficients& c,
+                         glm::vec3* target_out) {
   if (!goal.active()) return glm::vec3(0.0f);
   const float arrive = c.goal_radius * mean_length;
   const std::vector<glm::vec3>& pts = goal.points;
@@ -179,16 +190,46 @@ glm::vec3 goal_direction(const Goal& goal, const glm::vec3& centroid, float mean
       const glm::vec3 a = pts[k], b = pts[(k + 1) % pts.size()];
       const float len = glm::length(b - a);
       target = len > 0.0f ? a + ((want - starts[k]) / len) * (b - a) : a;
+      *target_out = target;
       if (goal.loop) return glm::length(target - centroid) > 1e-6f ? glm::normalize(target - centroid) : glm::vec3(0.0f);
     }
   }
+  *target_out = target;
   const glm::vec3 to = target - centroid;
   const float d = glm::length(to);
   return d > arrive ? to / d : glm::vec3(0.0f);
 }
 
-void constrain_move(const glm::vec3& from, glm::vec3* to, glm::vec3* heading, float length, const Surroundings& s,
-                    const Coefficients& c) {
+namespace {
+
+void slide_along(const glm::vec3& normal, glm::vec3* heading) {
+  const float into = glm::dot(*heading, normal);
+  if (into < 0.0f) {
+    const glm::vec3 slid = *heading - into * normal;
+    *heading = glm::length(slid) > 1e-3f ? glm::normalize(slid) : normal;
+  }
+}
+
+// The first crossing of the segment a-b with the obstacles or the tank: its parameter along
+// the segment and the surface's normal facing a.
+bool first_mesh_hit(const Surroundings& s, const glm::vec3& a, const glm::vec3& b, float* t, glm::vec3* normal) {
+  bool hit = false;
+  for (const TriangleMesh* mesh : {s.obstacles.get(), s.container.get()}) {
+    float tm = 0.0f;
+    glm::vec3 nm;
+    if (mesh != nullptr && mesh->first_hit(a, b, &tm, &nm) && (!hit || tm < *t)) {
+      hit = true;
+      *t = tm;
+      *normal = nm;
+    }
+  }
+  return hit;
+}
+
+}  // namespace
+
+void constrain_move(const glm::vec3& step_start, const glm::vec3& from, glm::vec3* to, glm::vec3* heading,
+                    float length, const Surroundings& s, const Coefficients& c) {
   // Predators: out to the minimum approach distance from the predator's surface, heading
   // turned so it no longer points in.
   for (const Predator& p : s.predators) {
@@ -204,24 +245,34 @@ void constrain_move(const glm::vec3& from, glm::vec3* to, glm::vec3* heading, fl
       *heading = glm::length(slid) > 1e-6f ? glm::normalize(slid) : n;
     }
   }
-  // Meshes: never cross a triangle. A move that would is cut short just before the first
-  // crossing (or cancelled, if that is closer than the clearance), and the heading slides
-  // along the surface. A shortened move is a prefix of the checked one, so it crosses nothing.
+  // Meshes: never cross a triangle. A move that would is cut short where it comes within
+  // `clearance` of the surface, measured along the surface's normal (so that grazing moves do
+  // not creep ever closer), and what is left of it slides along the surface, if the slide
+  // itself is clear (collide and slide). The heading turns to slide along the surface too. A
+  // fish pressed against a wall by its steering so moves along the wall instead of stalling.
   const float clearance = 0.02f * length;
-  for (const TriangleMesh* mesh : {s.obstacles.get(), s.container.get()}) {
-    if (mesh == nullptr) continue;
-    float t = 0.0f;
-    glm::vec3 normal;
-    if (!mesh->first_hit(from, *to, &t, &normal)) continue;
+  float t = 0.0f;
+  glm::vec3 normal;
+  if (first_mesh_hit(s, from, *to, &t, &normal)) {
     const glm::vec3 move = *to - from;
     const float distance = glm::length(move);
-    const float allowed = t * distance - clearance;
-    *to = allowed > 0.0f ? from + (allowed / distance) * move : from;
-    const float into = glm::dot(*heading, normal);
-    if (into < 0.0f) {
-      const glm::vec3 slid = *heading - into * normal;
-      *heading = glm::length(slid) > 1e-3f ? glm::normalize(slid) : normal;
-    }
+    const float closing = std::max(-glm::dot(move, normal) / distance, 1e-6f);  // cosine
+    const float allowed = std::max(t * distance - clearance / closing, 0.0f);
+    const glm::vec3 cut = from + (allowed / distance) * move;
+    glm::vec3 rest = *to - cut;
+    rest -= glm::dot(rest, normal) * normal;
+    float t2 = 0.0f;
+    glm::vec3 n2;
+    *to = first_mesh_hit(s, cut, cut + rest, &t2, &n2) ? cut : cut + rest;
+    slide_along(normal, heading);
+  }
+  // The frame's chord. The substeps' own moves can each be clear while the straight line from
+  // the frame's start to a point past a corner cuts it. By induction the chord to `from` is
+  // clear (it is the previous substep's end, or the start itself), so a move whose chord
+  // crosses is cancelled.
+  if (step_start != from && first_mesh_hit(s, step_start, *to, &t, &normal)) {
+    *to = from;
+    slide_along(normal, heading);
   }
 }
 

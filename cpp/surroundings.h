@@ -36,6 +36,7 @@ struct Surroundings {
   std::shared_ptr<const TriangleMesh> container;  // fish stay inside
   std::vector<Predator> predators;
   glm::vec3 goal_direction{0.0f};  // unit, or zero: no goal force now
+  glm::vec3 goal_target{0.0f};     // m, the point the school heads for now
 };
 
 /// The fish a request is for.
@@ -56,18 +57,23 @@ glm::vec3 mesh_push(const FishView& fish, const Surroundings& s, const Coefficie
 /// the predator's path (the fountain effect).
 glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& c);
 
-/// Weak turn toward the goal direction (m/s^2).
+/// Weak turn toward the goal direction (m/s^2), for a fish that can see the goal's target: none
+/// while an obstacle stands between the two.
 glm::vec3 seek_goal(const FishView& fish, const Surroundings& s, const Coefficients& c);
 
 /// The goal direction for the school's centroid (m): toward the target, or along the path
-/// toward a point goal_lookahead ahead of the nearest point of it; zero once arrived.
-glm::vec3 goal_direction(const Goal& goal, const glm::vec3& centroid, float mean_length, const Coefficients& c);
+/// toward a point goal_lookahead ahead of the nearest point of it; zero once arrived. The
+/// point aimed at goes to `*target`.
+glm::vec3 goal_direction(const Goal& goal, const glm::vec3& centroid, float mean_length, const Coefficients& c,
+                         glm::vec3* target);
 
 /// Hard constraints after a substep from `from` to `*to` (m): pushed out to the minimum
 /// approach distance of each predator, and stopped short of any mesh the move would cross,
-/// with the heading turned to slide along it.
-void constrain_move(const glm::vec3& from, glm::vec3* to, glm::vec3* heading, float length, const Surroundings& s,
-                    const Coefficients& c);
+/// with the heading turned to slide along it. `step_start` is where the fish was at the start
+/// of the step (the frame) this substep belongs to: the straight line from there, which is what
+/// a keyframed path draws, must not cross a mesh either.
+void constrain_move(const glm::vec3& step_start, const glm::vec3& from, glm::vec3* to, glm::vec3* heading,
+                    float length, const Surroundings& s, const Coefficients& c);
 
 /// Turns the part of `push` that opposes `heading` into a push across it, toward the side the
 /// push leans to: a push straight against the heading would only brake a fish, never turn it.

@@ -496,6 +496,7 @@ void bind_school(py::module_& m) {
   cls.def_property_readonly("phases", [](const School& s) { return read(s, {fish(s)}, [](const School& a, float* o) { a.write_phases(o); }); }, "(N,) float32 [rad]");
   cls.def_property_readonly("swimming_numbers", [](const School& s) { return read(s, {fish(s)}, [](const School& a, float* o) { a.write_swimming_numbers(o); }); }, "(N,) float32, each fish's Sw");
   cls.def_property_readonly("yaw_rates", [](const School& s) { return read(s, {fish(s)}, [](const School& a, float* o) { a.write_yaw_rates(o); }); }, "(N,) float32 smoothed yaw rate [rad/s], positive turning left");
+  cls.def_property_readonly("turning_round", [](const School& s) { return read(s, {fish(s)}, [](const School& a, float* o) { a.write_turning_round(o); }); }, "(N,) float32 +1 (-1) while a fish turns round to its left (right), because it was asked to slow below min_speed; else 0");
   cls.def("set_state", [](School& s, const py::object& positions, const py::object& velocities) {
     const FloatArray p = checked_array("positions", positions, {fish(s), 3});
     const FloatArray v = checked_array("velocities", velocities, {fish(s), 3});

@@ -189,18 +189,28 @@ def left_of(h):
     return np.where(n > 1e-6, left / np.where(n > 0, n, 1), np.array([0.0, 1.0, 0.0]))
 
 
-def integrate(x, heading, speed, phase, yaw_rate, lengths, sw, steering, noise, dt, p):
+def integrate(x, heading, speed, phase, yaw_rate, lengths, sw, steering, noise, dt, p, turning_round=None):
     """One substep for every fish; returns the new (x, heading, speed, phase, yaw_rate)."""
     along = (steering * heading).sum(axis=1)
     alpha = p.drag * p.cruise_speed * lengths
-    new_speed = (speed + dt * (alpha + along)) / (1 + p.drag * dt)
-    new_speed = np.clip(new_speed, p.min_speed * lengths, p.max_speed * lengths)
+    unclamped = (speed + dt * (alpha + along)) / (1 + p.drag * dt)
+    new_speed = np.clip(unclamped, p.min_speed * lengths, p.max_speed * lengths)
+    # Braking below the slowest speed is unmet; it turns the fish instead.
+    unmet = np.maximum(0.0, (p.min_speed * lengths - unclamped) * (1 + p.drag * dt) / dt)
 
     left = left_of(heading)
     up = np.cross(heading, left)
     turning_speed = np.maximum(new_speed, TURNING_SPEED_FLOOR * lengths)
     drift = p.wander * turning_speed / np.sqrt(dt)
-    normal = steering - along[:, None] * heading + drift[:, None] * (noise[:, :1] * left + noise[:, 1:] / 3 * up)
+    lateral = steering - along[:, None] * heading
+    # ... by yawing, to the side the request leans to when the turn begins, kept for the rest of
+    # it (turning_round: the side a fish already committed to, 0 if none).
+    lean = (lateral * left).sum(axis=1)
+    side = np.where(lean >= 0, 1.0, -1.0)
+    if turning_round is not None:
+        side = np.where(turning_round != 0, turning_round, side)
+    lateral = lateral + (side * unmet)[:, None] * left
+    normal = lateral + drift[:, None] * (noise[:, :1] * left + noise[:, 1:] / 3 * up)
     nm = np.linalg.norm(normal, axis=1)
     max_rate = np.minimum(p.max_turn_rate, turning_speed / (p.min_turn_radius * lengths))
     turn = np.minimum(nm / turning_speed, max_rate) * dt
@@ -228,12 +238,12 @@ def wander_noise(seed, count, substep):
                      for i in range(count)])
 
 
-def step(x, heading, speed, phase, yaw_rate, lengths, sw, p, dt, substep):
+def step(x, heading, speed, phase, yaw_rate, lengths, sw, p, dt, substep, turning_round=None):
     """One substep of the whole school: steering, allocation, locomotion."""
     collision, boundary, alignment, schooling, _ = steering_requests(x, heading, speed, lengths, p)
     steer = allocate([boundary, collision, alignment, schooling], p.max_acceleration * lengths)
     noise = wander_noise(p.seed, len(x), substep) if p.wander > 0 else np.zeros((len(x), 2))
-    return integrate(x, heading, speed, phase, yaw_rate, lengths, sw, steer, noise, dt, p)
+    return integrate(x, heading, speed, phase, yaw_rate, lengths, sw, steer, noise, dt, p, turning_round)
 
 
 # --- the body frame and the wave (cpp/motion.cpp, cpp/swim_wave.cpp) ---------------------------

@@ -56,7 +56,7 @@ def test_one_substep_matches_reference(school):
     lengths = school.body_lengths.astype(np.float64)
     sw = school.swimming_numbers.astype(np.float64)
     dt = 0.008
-    want = ref.step(x, heading, speed, phase, yaw, lengths, sw, p, dt, school.substeps)
+    want = ref.step(x, heading, speed, phase, yaw, lengths, sw, p, dt, school.substeps, school.turning_round)
     school.step(dt)
     got = state_of(school)
     L = lengths.mean()

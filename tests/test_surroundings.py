@@ -99,25 +99,34 @@ def test_no_fish_crosses_a_concave_obstacle_in_a_long_run():
     inside_u = (traj.positions[..., 0] > 1.0) & (traj.positions[..., 0] < 2.2) & (np.abs(traj.positions[..., 1]) < 1.0)
     assert inside_u.sum(axis=1).max() > 50  # the school really went into the cavity
     assert crossings(traj, v, t) == 0
+    # ... and came out again (the goal does not pull while the U hides it).
+    assert inside_u[-1].sum() < 0.5 * params.count
 
 
 def test_school_splits_round_a_pillar_and_rejoins():
+    # A pillar narrower than the school (0.3 m across a school about 1 m wide), the goal
+    # behind it. Which way each fish passes depends on where it meets the pillar: measured over
+    # seeds 0 - 23, the smaller side took 4 - 49 % of the school (median 24 %), and every school
+    # was one again behind it.
     v, t = meshes.box((0.8, -0.15, -1.5), (1.1, 0.15, 1.5))
-    params = shoal.SchoolParams(count=200, seed=2, spawn_center=(-1.0, 0, 0))
-    traj = shoal.simulate(params, FPS * 22, obstacles=shoal.Obstacles(v, t),
-                          goal=shoal.Goal(np.array([[8.0, 0, 0]], np.float32)))
-    assert crossings(traj, v, t) == 0
-    x = traj.positions
-    alongside = (x[..., 0] > 0.6) & (x[..., 0] < 1.6)
-    left = (alongside & (x[..., 1] > 0)).sum(axis=1)
-    right = (alongside & (x[..., 1] < 0)).sum(axis=1)
-    assert np.max(np.minimum(left, right)) >= 0.15 * params.count  # both sides at once
-    # Behind it, one school again: polarized, and every fish near another.
-    end = traj.frames - 1
-    assert x[end, :, 0].min() > 1.6
-    assert shoal.metrics.polarization(traj.velocities[end]) > 0.9
-    nn = shoal.metrics.nearest_neighbour_distance(x[end]) / traj.body_lengths
-    assert nn.max() < params.perception_radius
+    smaller_side = []
+    for seed in range(4):
+        params = shoal.SchoolParams(count=200, seed=seed, spawn_center=(-1.0, 0, 0))
+        traj = shoal.simulate(params, FPS * 22, obstacles=shoal.Obstacles(v, t),
+                              goal=shoal.Goal(np.array([[8.0, 0, 0]], np.float32)))
+        assert crossings(traj, v, t) == 0
+        x = traj.positions
+        # The side each fish passes on: where it is when it first comes level with the pillar.
+        level = np.argmax(x[..., 0] > 0.95, axis=0)
+        on_left = x[level, np.arange(params.count), 1] > 0
+        smaller_side.append(min(on_left.mean(), 1 - on_left.mean()))
+        # Behind it, one school again: polarized, every fish near another, none left behind.
+        end = traj.frames - 1
+        assert x[end, :, 0].min() > 1.6
+        assert shoal.metrics.polarization(traj.velocities[end]) > 0.9
+        nn = shoal.metrics.nearest_neighbour_distance(x[end]) / traj.body_lengths
+        assert nn.max() < 2 * params.perception_radius and np.mean(nn < params.perception_radius) > 0.99
+    assert min(smaller_side) >= 0.03 and np.mean(smaller_side) >= 0.15, smaller_side
 
 
 def test_school_stays_in_a_tank():
@@ -253,3 +262,23 @@ def test_strouhal_number_at_cruise():
     assert np.all((0.2 <= st) & (st <= 0.4)), st
     sw = u / (f * traj.body_lengths)
     np.testing.assert_allclose(st * sw, swing / traj.body_lengths, rtol=1e-6)
+
+
+def test_fish_turns_round_from_a_threat_dead_ahead():
+    # A request straight astern has no sideways part to turn by: the braking a fish cannot
+    # take below min_speed turns it round instead, and it escapes at burst speed.
+    params = shoal.SchoolParams(count=1, seed=0, wander=0.0, body_length_spread=0.0)
+    school = shoal.School(params)
+    L = school.body_lengths[0]
+    school.set_state(np.zeros((1, 3), np.float32), np.array([[2 * L, 0, 0]], np.float32))
+    predator_at = np.array([[3 * L, 0, 0]], np.float32)
+    school.set_predators(predator_at, np.array([[-L, 0, 0]], np.float32), np.array([0.1 * L], np.float32))
+    sides = []
+    for _ in range(36):
+        school.step(1 / 24)
+        sides.append(school.turning_round[0])
+    heading = school.velocities[0] / np.linalg.norm(school.velocities[0])
+    assert heading[0] < -0.5  # turned round, within a second and a half
+    assert abs(heading[2]) < 0.2  # by yawing, not by looping over
+    assert np.linalg.norm(school.velocities[0]) / L > 1.2 * params.cruise_speed  # startled
+    assert 1.0 in sides and set(sides) <= {0.0, 1.0}  # one side, kept (dead astern: left)
