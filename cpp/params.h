@@ -51,9 +51,9 @@ enum class BoundaryShape : int { kNone = 0, kBox = 1, kSphere = 2 };
     "a1: spring toward the optimal distance from the nearest neighbour")                         \
   X(attraction, REAL, 1.0, 0.0, 1000.0, "1/s^2",                                                 \
     "a2: schooling spring toward the optimal distance, averaged over visible neighbours")        \
-  X(centring, REAL, 1.0, 0.0, 100.0, "1/s^2",                                                   \
+  X(centring, REAL, 2.0, 0.0, 100.0, "1/s^2",                                                   \
     "g: pull toward the school's centre (keeps stragglers from being lost)")                      \
-  X(centring_slack, REAL, 0.7, 0.0, 10.0, "",                                                  \
+  X(centring_slack, REAL, 1.3, 0.0, 10.0, "",                                                  \
     "g is slack within this fraction of the radius the school fills (0: a harmonic pull)")      \
   X(anchoring, REAL, 0.0, 0.0, 100.0, "1/s^2",                                                  \
     "pull toward spawn_center, a fixed home point (a reef, a bait) the school stays round")      \
