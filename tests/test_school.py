@@ -146,3 +146,17 @@ def test_extreme_valid_parameters_stay_finite():
         traj = shoal.simulate(shoal.SchoolParams(count=50, seed=1, **kw), 48, fps=24)
         assert all(np.all(np.isfinite(getattr(traj, n))) for n in ["positions", "velocities", "orientations", "bone_angles"])
         assert (traj.speeds / traj.body_lengths).max() <= 10.0 * (1 + 1e-5)
+
+
+def test_a_big_school_keeps_its_spacing():
+    # The centring pull of a big school's outer fish must not crush it: 6,000 fish after six
+    # seconds keep a biological spacing (Pitcher & Partridge 1979: about 0.5 - 1 L). Measured:
+    # 0.62 L; with centring_slack 0.7, which squeezed big schools, 0.48 L and falling.
+    school = shoal.School(shoal.SchoolParams(count=6000, seed=4))
+    school.advance(144, 24.0)
+    x = school.positions.astype(np.float64)
+    sample = np.random.default_rng(0).choice(len(x), 400, replace=False)
+    d = np.linalg.norm(x[sample, None] - x[None], axis=2)
+    d[d == 0] = np.inf
+    nn = d.min(axis=1) / school.body_lengths[sample]
+    assert 0.5 <= np.median(nn) <= 1.2
