@@ -72,6 +72,11 @@ def _cmake_build(build_dir, runner=(), python=None):
     configure = ["cmake", "-S", REPO, "-B", build_dir, "-DCMAKE_BUILD_TYPE=Release"]
     if python:
         configure.append("-DPython_EXECUTABLE=%s" % python)
+        # pybind11 from PyPI (.ci/setup.sh installs it) ships its CMake package inside the
+        # Python package, where CMake does not look by itself.
+        r = subprocess.run([python, "-m", "pybind11", "--cmakedir"], capture_output=True, text=True)
+        if r.returncode == 0 and r.stdout.strip():
+            configure.append("-Dpybind11_DIR=%s" % r.stdout.strip())
     for cmd in (configure, ["cmake", "--build", build_dir, "-j", str(os.cpu_count() or 2)]):
         r = subprocess.run(list(runner) + cmd, capture_output=True, text=True)
         if r.returncode != 0:
