@@ -192,12 +192,20 @@ SteeringRequests School::requests_for(int s, const SchoolExtent& school, const S
   return requests;
 }
 
+glm::vec3 School::goal_heading(const glm::vec3& centre, float* reach) const {
+  glm::vec3 target(0.0f);
+  const glm::vec3 direction = goal_direction(goal_, centre, mean_length_, c_, &target);
+  // Fish look for obstacles as far as the target, and at least goal_lookahead.
+  *reach = std::max(glm::length(target - centre), c_.goal_lookahead * mean_length_);
+  return direction;
+}
+
 void School::substep(float dt) {
   // Predators move first: fish steer by, and keep clear of, where they are at the step's end.
   for (Predator& p : surroundings_.predators) p.position += dt * p.velocity;
   rebuild_grid(c_.perception_radius * max_length_);
   const SchoolExtent school = extent();
-  surroundings_.goal_direction = goal_direction(goal_, school.centre, mean_length_, c_, &surroundings_.goal_target);
+  surroundings_.goal_direction = goal_heading(school.centre, &surroundings_.goal_reach);
   const float smoothing = c_.turn_smoothing > 0.0f ? 1.0f - std::exp(-dt / c_.turn_smoothing) : 1.0f;
   const std::uint64_t seed = params_.seed;
   const std::uint64_t counter = 4 * substep_;
@@ -346,7 +354,7 @@ SteeringBreakdown School::steering() const {
   sense_neighbours(snapshot_, grid_, c_, 0, count(), senses_.data());
   const SchoolExtent school = extent();
   Surroundings around = surroundings_;
-  around.goal_direction = goal_direction(goal_, school.centre, mean_length_, c_, &around.goal_target);
+  around.goal_direction = goal_heading(school.centre, &around.goal_reach);
   SteeringBreakdown out;
   out.requests.resize(count());
   out.allocated.resize(count());

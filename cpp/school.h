@@ -88,6 +88,8 @@ class School {
   void substep(float dt);
   void rebuild_grid(float cell_size) const;
   SchoolExtent extent() const;
+  // The goal's direction from the school's centre, and how far ahead fish look along it (m).
+  glm::vec3 goal_heading(const glm::vec3& centre, float* reach_m) const;
 
   SchoolParams params_;
   Coefficients c_;

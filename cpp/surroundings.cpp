@@ -143,14 +143,29 @@ glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& 
 }
 
 glm::vec3 seek_goal(const FishView& fish, const Surroundings& s, const Coefficients& c) {
-  if (glm::dot(s.goal_direction, s.goal_direction) == 0.0f) return glm::vec3(0.0f);
-  // A goal behind an obstacle does not pull: a school that followed it into a cove whose back
-  // faces the goal would press against the back wall for ever. Unpulled, the school swims on
-  // by its own rules until it comes out where the goal is in sight again, and goes round.
+  const glm::vec3 way = detour(s.goal_direction, fish.position, fish.heading, s.goal_reach, s.obstacles.get());
+  if (glm::dot(way, way) == 0.0f) return glm::vec3(0.0f);
+  return (c.goal_strength * fish.cruise_speed) * (way - fish.heading);
+}
+
+glm::vec3 detour(const glm::vec3& direction, const glm::vec3& from, const glm::vec3& heading, float reach,
+                 const TriangleMesh* obstacles) {
+  if (obstacles == nullptr || glm::dot(direction, direction) == 0.0f) return direction;
   float t = 0.0f;
   glm::vec3 normal;
-  if (s.obstacles && s.obstacles->first_hit(fish.position, s.goal_target, &t, &normal)) return glm::vec3(0.0f);
-  return (c.goal_strength * fish.cruise_speed) * (s.goal_direction - fish.heading);
+  if (!obstacles->first_hit(from, from + reach * direction, &t, &normal)) return direction;
+  // The side the fish already heads to, of the goal's direction, first (left on a tie).
+  const float first = direction.x * heading.y - direction.y * heading.x >= 0.0f ? 1.0f : -1.0f;
+  for (int k = 1; k <= 3; ++k) {
+    const float angle = float(k) * 0.2617993877991494f;  // 15 degrees
+    for (const float turn : {first, -first}) {
+      const float cosine = std::cos(angle), sine = turn * std::sin(angle);
+      const glm::vec3 way(cosine * direction.x - sine * direction.y, sine * direction.x + cosine * direction.y,
+                          direction.z);
+      if (!obstacles->first_hit(from, from + reach * way, &t, &normal)) return way;
+    }
+  }
+  return glm::vec3(0.0f);
 }
 
 glm::vec3 goal_direction(const Goal& goal, const glm::vec3& centroid, float mean_length, const Coefficients& c,

@@ -36,7 +36,7 @@ struct Surroundings {
   std::shared_ptr<const TriangleMesh> container;  // fish stay inside
   std::vector<Predator> predators;
   glm::vec3 goal_direction{0.0f};  // unit, or zero: no goal force now
-  glm::vec3 goal_target{0.0f};     // m, the point the school heads for now
+  float goal_reach = 0.0f;         // m, how far the school looks along it for obstacles
 };
 
 /// The fish a request is for.
@@ -57,9 +57,21 @@ glm::vec3 mesh_push(const FishView& fish, const Surroundings& s, const Coefficie
 /// the predator's path (the fountain effect).
 glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& c);
 
-/// Weak turn toward the goal direction (m/s^2), for a fish that can see the goal's target: none
-/// while an obstacle stands between the two.
+/// Weak turn toward the goal direction (m/s^2), or toward the way round an obstacle that hides
+/// the goal from this fish (detour).
 glm::vec3 seek_goal(const FishView& fish, const Surroundings& s, const Coefficients& c);
+
+/// The way toward a goal for a fish at `from` (m) heading along `heading`. If the sight line
+/// along `direction` (unit) for `reach` (m) meets an obstacle, the nearest clear horizontal line
+/// 15, 30 or 45 degrees to either side (at each angle the side the fish already heads to first);
+/// zero if none is. Each fish finds its own way, so fish either side of a rock go round their
+/// own side of it and a school splits round it. A fish in a cove whose back faces the goal has
+/// no clear line so near the goal's direction and is not pulled at all: pulled straight at the
+/// goal, schools were held against the back wall for ever (8 of 8, a minute in a U); unpulled,
+/// it follows its school out. Wider fans led schools out of the cove and then round and round
+/// the outside of it.
+glm::vec3 detour(const glm::vec3& direction, const glm::vec3& from, const glm::vec3& heading, float reach,
+                 const TriangleMesh* obstacles);
 
 /// The goal direction for the school's centroid (m): toward the target, or along the path
 /// toward a point goal_lookahead ahead of the nearest point of it; zero once arrived. The
