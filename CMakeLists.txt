@@ -38,7 +38,7 @@ set_target_properties(shoal_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 find_package(Threads REQUIRED)
 target_link_libraries(shoal_core PUBLIC Threads::Threads)
 # Determinism: no fused multiply-add contraction, so the compiler cannot change results
-# between builds or code paths. Baseline x86-64 only: no -march=native in what users build.
+# between builds or code paths. Baseline x86-64 only: no flags for the build machine's own CPU.
 target_compile_options(shoal_core PRIVATE -ffp-contract=off -Wall -Wextra)
 # The SIMD kernels are compiled twice from one source (simd_path.h): the baseline file with the
 # flags above, and this one for AVX2, which runs only after a CPU check at run time.
