@@ -1,36 +1,69 @@
 """Named schools: parameters that reach a collective state from a random start.
 
-Each preset is a set of overrides of the defaults, chosen for the state's mechanism (Couzin et
-al. 2002: the width of the zone of orientation relative to attraction decides between swarm,
-torus and parallel group):
+Every preset starts the fish with random headings (``heading_spread`` = pi) and sets, besides
+what makes its state, every parameter its state depends on, so that a change of the core's
+defaults does not silently move a preset out of its state. What each one is, the mechanism
+and the figures measured are in docs/presets.md; in short (P polarization, M milling):
 
-- ``schooling``: strong alignment, the defaults: a polarized school (P > 0.9).
-- ``milling``: weak alignment and a strong pull to the school's centre with a narrow field of
-  view: fish circle round an empty core, a torus (M > 0.65, P < 0.35).
-- ``swarming``: no alignment, attraction and strong heading noise: a cohesive, disordered
-  swarm (P < 0.35, M < 0.35).
-- ``bait_ball``: tight spacing, strong attraction and centring, no alignment: with a predator
-  about, a dense ball (Pitcher & Wyche 1983).
+- ``schooling``: a polarized school, P > 0.9 within about 1 s (2 s at worst). Strong
+  alignment over a wide zone of orientation (Couzin et al. 2002: a wide orientation zone gives
+  a parallel group), weak attraction, so that the nearest neighbour stays near 0.6 - 0.7 L.
+- ``milling``: a torus, M > 0.65 and P < 0.35, within about 12 s (median; 34 s at worst in
+  the runs measured; 100 fish or more). A harmonic pull toward a home point (``anchoring``,
+  the point is ``spawn_center``) holds the school in place; a slow turn rate
+  (``max_turn_rate``, as in Couzin's model) keeps the fish from turning tighter than about
+  1.5 L, so they circle round an emptier core; little pitch, so every fish circles about the
+  same vertical axis; strong collision avoidance, so the pull does not crush the torus.
+- ``swarming``: a cohesive, disordered swarm (P < 0.35 and M < 0.35) from the start: no
+  alignment, heading noise.
+- ``bait_ball``: a tight ball, held in place (``anchoring``) and squeezed by a harmonic pull
+  to its centre at close spacing, without alignment, so it does not swim off or polarize: a
+  predator circling it or sitting by it does not break it up, and no fish comes closer to
+  the predator than ``min_approach`` (Pitcher & Wyche 1983).
 """
 
 from __future__ import annotations
 
+import math
+
 from . import _core
 
+_RANDOM_START = dict(heading_spread=math.pi)
+
 _PRESETS = {
-    "schooling": dict(),
-    "milling": dict(alignment=0.3, attraction=2.0, centring=3.0, field_of_view=200.0, wander=0.1, heading_spread=3.15),
-    "swarming": dict(alignment=0.0, attraction=2.0, centring=1.0, wander=3.0, heading_spread=3.15),
-    "bait_ball": dict(alignment=0.0, optimal_distance=0.5, collision_distance=0.3, attraction=4.0, centring=2.0,
-                      wander=1.0, heading_spread=3.15, predator_reaction_distance=6.0),
+    "schooling": dict(
+        _RANDOM_START, alignment=8.0, perception_radius=4.0, attraction=0.3, optimal_distance=0.8,
+        centring=1.0, centring_slack=0.7, anchoring=0.0, wander=0.3),
+    "milling": dict(
+        _RANDOM_START, anchoring=3.0, alignment=4.0, max_turn_rate=1.1, max_pitch=0.25, wander=0.1,
+        drag=4.0, attraction=0.0, centring=0.0, avoidance=200.0, collision_distance=0.5,
+        optimal_distance=0.7, perception_radius=1.5, field_of_view=270.0, min_speed=0.3, cruise_speed=2.0),
+    "swarming": dict(
+        _RANDOM_START, alignment=0.0, attraction=2.0, centring=1.0, centring_slack=1.3, anchoring=0.0,
+        wander=2.0),
+    "bait_ball": dict(
+        _RANDOM_START, alignment=0.0, optimal_distance=0.5, collision_distance=0.3, attraction=4.0,
+        anchoring=4.0, centring=3.0, centring_slack=0.0, avoidance=60.0, wander=1.0,
+        predator_reaction_distance=3.0, min_approach=1.0),
 }
 
 #: The preset names, in the order a menu lists them.
 PRESETS = tuple(_PRESETS)
 
+_FIELDS = frozenset(_core.SchoolParams().to_dict())  # every field, the container's and spawn's too
+
 
 def preset(name: str, **overrides) -> _core.SchoolParams:
-    """SchoolParams for a named school, with any field overridden by keyword."""
+    """SchoolParams for a named school, with any field overridden by keyword.
+
+    Raises ValueError for an unknown preset name (naming the valid ones), for an override that
+    is not a SchoolParams field, and for a value out of its range or inconsistent with another.
+    """
     if name not in _PRESETS:
         raise ValueError(f"unknown preset {name!r}; choose one of {', '.join(PRESETS)}")
-    return _core.SchoolParams(**{**_PRESETS[name], **overrides})
+    unknown = sorted(set(overrides) - _FIELDS)
+    if unknown:
+        raise ValueError(f"preset {name!r}: no SchoolParams field named {', '.join(map(repr, unknown))}")
+    params = _core.SchoolParams(**{**_PRESETS[name], **overrides})
+    params.validate()
+    return params

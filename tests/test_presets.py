@@ -1,0 +1,308 @@
+"""The presets, checked by the order parameters (Couzin et al. 2002; Tunstrom et al. 2013): each
+lands in its state from a random start and stays there, and the schooling preset's nearest
+neighbour is 0.5 - 1.2 body lengths (Pitcher & Partridge 1979).
+
+The figures quoted below were measured with every preset through ``shoal.preset`` for seeds
+0 - 19 at 100 and at 300 fish, 60 s at 24 fps (docs/presets.md has the table). A state counts as
+reached at the first frame from which it holds for 2 s on end. The seeds here are not picked:
+they are the first few. A school is chaotic, so a change of rounding in the core gives each
+seed a new trajectory, drawn from the same distribution; each check therefore runs several
+seeds and lets one of them (two for milling) fall in the slow tail of what was measured.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import shoal
+from shoal import metrics
+
+FPS = 24.0
+HOLD = 48  # frames a state must hold on end to count as reached (2 s)
+
+
+def reach(ok):
+    """First frame from which ``ok`` holds for HOLD frames on end, or None."""
+    run = np.convolve(np.asarray(ok, dtype=int), np.ones(HOLD, dtype=int), "valid")
+    hits = np.nonzero(run == HOLD)[0]
+    return int(hits[0]) if len(hits) else None
+
+
+def order(tr):
+    p = np.atleast_1d(metrics.polarization(tr.velocities))
+    m = np.atleast_1d(metrics.milling(tr.positions, tr.velocities))
+    return p, m
+
+
+def gyration_radius_L(tr):
+    """(F,) radius of gyration of the school, in mean body lengths."""
+    x = np.asarray(tr.positions, dtype=np.float64) / float(np.mean(tr.body_lengths))
+    return np.sqrt(((x - x.mean(axis=1, keepdims=True)) ** 2).sum(axis=-1).mean(axis=-1))
+
+
+def centre_L(tr, frames=slice(None)):
+    """(F,) distance of the school's centroid from the origin (spawn_center), in body lengths."""
+    x = np.asarray(tr.positions[frames], dtype=np.float64) / float(np.mean(tr.body_lengths))
+    return np.linalg.norm(x.mean(axis=1), axis=-1)
+
+
+def run(name, count, seed, frames, predators=()):
+    return shoal.simulate(shoal.preset(name, count=count, seed=seed), frames, FPS, predators=predators)
+
+
+def failures(runs, check):
+    """{key: reason} for every run that ``check`` (returning None or a reason) fails."""
+    out = {}
+    for key, value in runs.items():
+        reason = check(value)
+        if reason:
+            out[key] = reason
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# schooling: P > 0.9. Measured: 40 of 40 runs (100 and 300 fish) reached it within 44 frames
+# (median 20) and none left it in the 60 s (nor in 120 s, 12 more runs); at 1000 fish, 4 of 4
+# within 107 frames. P 0.99 - 1.00 and median nearest neighbour 0.63 - 0.69 L over the last 20 s.
+
+SCHOOLING_RUNS = [(100, s) for s in range(8)] + [(300, s) for s in range(3)]
+
+
+@pytest.fixture(scope="module")
+def schooling():
+    return {key: run("schooling", *key, frames=240) for key in SCHOOLING_RUNS}
+
+
+def test_schooling_polarizes_from_a_random_start_and_stays_polarized(schooling):
+    def check(tr):
+        p, m = order(tr)
+        if p[0] >= 0.35:
+            return f"not a random start: P {p[0]:.2f} at frame 0"
+        r = reach(p > 0.9)
+        if r is None or r > 120:
+            return f"P > 0.9 reached at frame {r}"
+        if np.mean(p[r:] > 0.9) < 0.95:
+            return f"P > 0.9 for only {np.mean(p[r:] > 0.9):.0%} of the frames after {r}"
+        if np.any(m[r:] >= 0.35):
+            return f"M up to {m[r:].max():.2f}: a mill, not a parallel group"
+        return None
+
+    failed = failures(schooling, check)
+    assert len(failed) <= 1, failed
+
+
+def test_schooling_nearest_neighbour_is_half_to_one_and_a_fifth_body_length(schooling):
+    def check(tr):
+        nnd = metrics.nearest_neighbour_distance(tr.positions[-96::12]) / tr.body_lengths
+        median = float(np.median(nnd))
+        return None if 0.5 <= median <= 1.2 else f"median nearest neighbour {median:.2f} L"
+
+    assert failures(schooling, check) == {}
+
+
+# --------------------------------------------------------------------------------------------
+# milling: M > 0.65 and P < 0.35. Measured: 40 of 40 runs reached it, within 286 frames at the
+# median, 512 at the 90th percentile and 820 at worst (100 fish; 288, 469 and 659 at 300 fish),
+# and every one stayed in it for every frame after (and for 120 s in 12 more runs); M 0.91 -
+# 0.93, P 0.05 - 0.09 over the last 20 s.
+
+MILLING_RUNS = [(100, s) for s in range(10)] + [(300, s) for s in range(3)]
+MILLING_FRAMES = 1008
+MILLING_BY = 900  # frames
+
+
+@pytest.fixture(scope="module")
+def milling():
+    return {key: run("milling", *key, frames=MILLING_FRAMES) for key in MILLING_RUNS}
+
+
+def test_milling_forms_a_torus_from_a_random_start_and_keeps_it(milling):
+    def check(tr):
+        p, m = order(tr)
+        if p[0] >= 0.35 or m[0] >= 0.35:
+            return f"not a random start: P {p[0]:.2f}, M {m[0]:.2f} at frame 0"
+        ok = (m > 0.65) & (p < 0.35)
+        r = reach(ok)
+        if r is None or r > MILLING_BY:
+            return f"the mill reached at frame {r}"
+        if np.mean(ok[r:]) < 0.9:
+            return f"in the mill for only {np.mean(ok[r:]):.0%} of the frames after {r}"
+        return None
+
+    failed = failures(milling, check)
+    assert len(failed) <= 2, failed
+
+
+def test_milling_circles_round_its_home_point(milling):
+    # The torus turns about the anchor (spawn_center, the origin): its centre stays put.
+    def check(tr):
+        drift = centre_L(tr, slice(-240, None)).max()
+        return None if drift < 2.0 else f"centre {drift:.1f} L from home"
+
+    assert len(failures(milling, check)) <= 2
+
+
+# --------------------------------------------------------------------------------------------
+# swarming: P < 0.35 and M < 0.35, and still one cohesive group. Measured: 40 of 40 runs in the
+# state from the first frame, in it for 96.5 - 100 % of the 60 s (P, the sum of 100 random
+# headings, crosses 0.35 now and then at 100 fish); radius of gyration 0.8 - 1.1 N^(1/3) L,
+# steady from 10 s on.
+
+SWARMING_RUNS = [(100, s) for s in range(4)] + [(300, s) for s in range(2)]
+
+
+@pytest.fixture(scope="module")
+def swarming():
+    return {key: run("swarming", *key, frames=480) for key in SWARMING_RUNS}
+
+
+def test_swarming_stays_a_disordered_cohesive_swarm(swarming):
+    def check(tr):
+        p, m = order(tr)
+        inside = np.mean((p < 0.35) & (m < 0.35))
+        if inside < 0.9:
+            return f"disordered for only {inside:.0%} of the frames"
+        if np.mean(p) >= 0.25 or np.mean(m) >= 0.25:
+            return f"mean P {np.mean(p):.2f}, M {np.mean(m):.2f}"
+        # Cohesive: the swarm settles to a fixed size and loses no fish.
+        rg, n = gyration_radius_L(tr), tr.count
+        if rg[-1] >= 1.5 * n ** (1 / 3) or rg[-1] >= 1.2 * rg[240]:
+            return f"spreading: radius of gyration {rg[240]:.1f} L at 10 s, {rg[-1]:.1f} L at 20 s"
+        x = np.asarray(tr.positions[-1], dtype=np.float64) / float(np.mean(tr.body_lengths))
+        far = np.linalg.norm(x - x.mean(axis=0), axis=1).max()
+        return f"a fish {far:.1f} L from the centre" if far >= 4 * n ** (1 / 3) else None
+
+    failed = failures(swarming, check)
+    assert len(failed) <= 1, failed
+
+
+# --------------------------------------------------------------------------------------------
+# bait_ball, with a predator (radius 1 L) circling the school at 3 L/s, 2.5 L outside the ball,
+# or sitting 1.5 L outside it. A tight ball: radius of gyration at most 0.3 N^(1/3) body lengths,
+# the radius of gyration of a ball in which each fish has a cube of side 0.62 L (the schooling
+# preset's school measures 0.44 - 0.46 N^(1/3), the swarm 0.8 - 1.0), and P < 0.35. Measured
+# (20 seeds, 100 and 300 fish, each way): reached within 27 frames, in it for 96 - 100 % of the
+# frames after; 0.23 - 0.26 N^(1/3); the ball's nearest fish 1.6 - 2.2 L from the predator's
+# surface at the median frame, and never nearer than min_approach (1 L).
+
+BAIT_RUNS = [("circle", 100, s) for s in range(3)] + [("sit", 100, s) for s in range(3)] \
+    + [("circle", 300, 0), ("sit", 300, 0)]
+BAIT_FRAMES = 480
+
+
+def bait_predator(kind, count, body_length, frames):
+    ball = 0.31 * count ** (1 / 3)  # radius of a ball of the preset's fish at 0.5 L spacing, L
+    t = np.arange(frames) / FPS
+    if kind == "circle":
+        r = (ball + 1.0 + 2.5) * body_length
+        w = 3.0 * body_length / r
+        path = np.stack([r * np.cos(w * t), r * np.sin(w * t), 0 * t], axis=1)
+    else:
+        path = np.tile([(ball + 1.0 + 1.5) * body_length, 0.0, 0.0], (frames, 1))
+    return shoal.Predator(path, radius=1.0 * body_length)
+
+
+@pytest.fixture(scope="module")
+def bait_ball():
+    runs = {}
+    for kind, count, seed in BAIT_RUNS:
+        params = shoal.preset("bait_ball", count=count, seed=seed)
+        threat = bait_predator(kind, count, params.body_length, BAIT_FRAMES)
+        runs[(kind, count, seed)] = (shoal.simulate(params, BAIT_FRAMES, FPS, predators=[threat]), threat, params)
+    return runs
+
+
+def predator_clearance_L(tr, threat):
+    """(F - 1, N) each fish's distance from the predator's surface in its own body lengths,
+    from frame 1 (frame 0 is the spawn, before the predator has acted on anyone)."""
+    d = np.linalg.norm(tr.positions[1:] - threat.positions[1:, None, :], axis=-1) - threat.radius
+    return d / tr.body_lengths
+
+
+def test_bait_ball_is_a_tight_ball_by_the_predator(bait_ball):
+    def check(value):
+        tr, threat, params = value
+        p, _ = order(tr)
+        n, rg = tr.count, gyration_radius_L(tr)
+        if p[0] >= 0.35:
+            return f"not a random start: P {p[0]:.2f} at frame 0"
+        ok = (rg <= 0.3 * n ** (1 / 3)) & (p < 0.35)
+        r = reach(ok)
+        if r is None or r > 96:
+            return f"the tight ball reached at frame {r}"
+        if np.mean(ok[r:]) < 0.9:
+            return f"a tight ball for only {np.mean(ok[r:]):.0%} of the frames after {r}"
+        # Close to the predator: at the median frame its surface is within the reaction
+        # distance of the ball's nearest fish.
+        near = np.median(predator_clearance_L(tr, threat).min(axis=1))
+        if near >= params.predator_reaction_distance:
+            return f"the predator {near:.1f} L from the ball"
+        # Held where it is: the ball does not flee the predator.
+        drift = centre_L(tr, slice(r, None)).max()
+        return f"the ball's centre {drift:.1f} L from home" if drift >= 2.0 else None
+
+    failed = failures(bait_ball, check)
+    assert len(failed) <= 1, failed
+
+
+def test_no_fish_of_the_bait_ball_comes_nearer_the_predator_than_min_approach(bait_ball):
+    for key, (tr, threat, params) in bait_ball.items():
+        closest = predator_clearance_L(tr, threat).min()
+        assert closest >= params.min_approach * (1 - 1e-3), (key, closest)
+
+
+# --------------------------------------------------------------------------------------------
+# The function itself.
+
+def test_presets_are_listed_in_menu_order_and_start_at_random():
+    assert shoal.PRESETS == ("schooling", "milling", "swarming", "bait_ball")
+    for name in shoal.PRESETS:
+        params = shoal.preset(name)
+        assert isinstance(params, shoal.SchoolParams)
+        params.validate()
+        assert params.heading_spread == pytest.approx(math.pi)  # every heading
+
+
+def test_overrides_replace_the_preset_and_leave_the_rest():
+    base = shoal.preset("milling").to_dict()
+    params = shoal.preset("milling", count=17, seed=9, wander=0.5, anchoring=0.0, spawn_center=(1.0, 2.0, 3.0))
+    got = params.to_dict()
+    assert (got["count"], got["seed"], got["wander"], got["anchoring"]) == (17, 9, 0.5, 0.0)
+    assert tuple(got["spawn_center"]) == (1.0, 2.0, 3.0)
+    changed = {"count", "seed", "wander", "anchoring", "spawn_center"}
+    assert {k: v for k, v in got.items() if k not in changed} == {k: v for k, v in base.items() if k not in changed}
+    # Each call gives a fresh object: changing one does not change the preset.
+    params.alignment = 0.0
+    assert shoal.preset("milling").alignment == base["alignment"]
+
+
+def test_an_override_changes_the_behaviour(milling):
+    # The same seeds with the milling preset's anchoring and alignment taken away: no mill.
+    keys = [(100, 0), (100, 1)]
+    for count, seed in keys:
+        params = shoal.preset("milling", count=count, seed=seed, anchoring=0.0, alignment=0.0)
+        assert np.mean(order(shoal.simulate(params, 480, FPS))[1][-96:]) < 0.35
+    assert max(np.mean(order(milling[key])[1][-96:]) for key in keys) > 0.65
+
+
+def test_unknown_preset_name_raises_naming_the_valid_ones():
+    with pytest.raises(ValueError) as info:
+        shoal.preset("shoaling")
+    message = str(info.value)
+    assert "shoaling" in message
+    for name in shoal.PRESETS:
+        assert name in message
+
+
+@pytest.mark.parametrize("overrides, word", [
+    (dict(allignment=2.0), "allignment"),
+    (dict(wander=-1.0), "wander"),
+    (dict(count=0), "count"),
+    (dict(alignment="fast"), "alignment"),
+    (dict(min_speed=5.0), "min_speed"),  # above the preset's cruise speed
+])
+def test_bad_override_raises_value_error_naming_it(overrides, word):
+    with pytest.raises(ValueError) as info:
+        shoal.preset("schooling", **overrides)
+    assert word in str(info.value)
