@@ -62,9 +62,10 @@ def failures(runs, check):
 
 
 # --------------------------------------------------------------------------------------------
-# schooling: P > 0.9. Measured: 40 of 40 runs (100 and 300 fish) reached it within 44 frames
-# (median 20) and none left it in the 60 s (nor in 120 s, 12 more runs); at 1000 fish, 4 of 4
-# within 107 frames. P 0.99 - 1.00 and median nearest neighbour 0.63 - 0.69 L over the last 20 s.
+# schooling: P > 0.9. Measured: 40 of 40 runs (100 and 300 fish) reached it within 149 frames
+# (median 18 at 100 fish, 25 at 300) and none left it in the 60 s (nor in 120 s, 12 more runs);
+# at 1000 fish, 5 of 5 within 202 frames, kept for 120 s. P 1.00 and median nearest neighbour
+# 0.73 - 0.78 L over the last 20 s (0.71 - 0.73 L at 1000 fish).
 
 SCHOOLING_RUNS = [(100, s) for s in range(8)] + [(300, s) for s in range(3)]
 
@@ -74,21 +75,22 @@ def schooling():
     return {key: run("schooling", *key, frames=240) for key in SCHOOLING_RUNS}
 
 
-def test_schooling_polarizes_from_a_random_start_and_stays_polarized(schooling):
-    def check(tr):
-        p, m = order(tr)
-        if p[0] >= 0.35:
-            return f"not a random start: P {p[0]:.2f} at frame 0"
-        r = reach(p > 0.9)
-        if r is None or r > 120:
-            return f"P > 0.9 reached at frame {r}"
-        if np.mean(p[r:] > 0.9) < 0.95:
-            return f"P > 0.9 for only {np.mean(p[r:] > 0.9):.0%} of the frames after {r}"
-        if np.any(m[r:] >= 0.35):
-            return f"M up to {m[r:].max():.2f}: a mill, not a parallel group"
-        return None
+def polarizes(p, m, by):
+    """None if P > 0.9 is reached by frame ``by`` and kept, without a mill; else the reason."""
+    if p[0] >= 0.35:
+        return f"not a random start: P {p[0]:.2f} at frame 0"
+    r = reach(p > 0.9)
+    if r is None or r > by:
+        return f"P > 0.9 reached at frame {r}"
+    if np.mean(p[r:] > 0.9) < 0.95:
+        return f"P > 0.9 for only {np.mean(p[r:] > 0.9):.0%} of the frames after {r}"
+    if np.any(m[r:] >= 0.35):
+        return f"M up to {m[r:].max():.2f}: a mill, not a parallel group"
+    return None
 
-    failed = failures(schooling, check)
+
+def test_schooling_polarizes_from_a_random_start_and_stays_polarized(schooling):
+    failed = failures(schooling, lambda tr: polarizes(*order(tr), by=168))
     assert len(failed) <= 1, failed
 
 
@@ -99,6 +101,49 @@ def test_schooling_nearest_neighbour_is_half_to_one_and_a_fifth_body_length(scho
         return None if 0.5 <= median <= 1.2 else f"median nearest neighbour {median:.2f} L"
 
     assert failures(schooling, check) == {}
+
+
+# At 10,000 fish, from random headings. Measured over seeds 0 - 11: P > 0.9 reached at frame 188
+# at the median, within 79 - 282 frames in 10 runs and at 465 and 483 (20 s) in the other two,
+# where the school had split into sub-schools that the centring force brought back together;
+# none left the state after. Median nearest neighbour 0.54 - 0.70 L over the 20 s (0.46 L at
+# the least, while two sub-schools merged), 100 - 210 neighbours each (the preset before had
+# crushed the school to 0.47 L, with 700 neighbours). A run takes about 20 s here, so the check
+# runs one seed, and the next only if the first falls in the slow tail (2 seeds of 12 took
+# longer than BIG_BY): one of the first two must polarize by then.
+
+BIG = 10_000
+BIG_BY = 288  # frames (12 s)
+BIG_FRAMES = BIG_BY + HOLD
+
+
+def big_school(seed):
+    """None if a school of BIG fish polarizes by BIG_BY with a biological spacing; else why not."""
+    school = shoal.School(shoal.preset("schooling", count=BIG, seed=seed))
+    p, m = np.empty(BIG_FRAMES), np.empty(BIG_FRAMES)
+    for f in range(BIG_FRAMES):
+        if f:
+            school.advance(1, FPS)
+        p[f] = metrics.polarization(school.velocities)
+        m[f] = metrics.milling(school.positions, school.velocities)
+    reason = polarizes(p, m, by=BIG_BY)
+    if reason:
+        return reason
+    nnd = metrics.nearest_neighbour_distance(school.positions) / school.body_lengths
+    nnd = float(np.median(nnd))
+    if not 0.5 <= nnd <= 1.2:
+        return f"median nearest neighbour {nnd:.2f} L"
+    neighbours = float(np.median(school.steering()["neighbours"]))
+    return f"{neighbours:.0f} neighbours each: a crushed school" if neighbours > 250 else None
+
+
+def test_schooling_polarizes_ten_thousand_fish_and_keeps_their_spacing():
+    failed = {}
+    for seed in (0, 1):
+        failed[seed] = big_school(seed)
+        if failed[seed] is None:
+            return
+    pytest.fail(f"neither seed polarized a school of {BIG}: {failed}")
 
 
 # --------------------------------------------------------------------------------------------

@@ -5,9 +5,14 @@ what makes its state, every parameter its state depends on, so that a change of 
 defaults does not silently move a preset out of its state. What each one is, the mechanism
 and the figures measured are in docs/presets.md; in short (P polarization, M milling):
 
-- ``schooling``: a polarized school, P > 0.9 within about 1 s (2 s at worst). Strong
-  alignment over a wide zone of orientation (Couzin et al. 2002: a wide orientation zone gives
-  a parallel group), weak attraction, so that the nearest neighbour stays near 0.6 - 0.7 L.
+- ``schooling``: a polarized school, P > 0.9 within 1 - 2 s (median) at 30 - 1000 fish (8 s at
+  worst), and within 8 s at the median at 10,000 fish (20 s at worst, when the random start
+  splits into sub-schools that have to find each other again). Strong, fast alignment over a
+  wide zone of orientation (Couzin et al. 2002: a wide orientation zone gives a parallel
+  group); nothing that presses a big school together (no attraction over that zone, a centring
+  force slack within 1.3 times the school's natural radius), so that the nearest neighbour
+  stays 0.5 - 0.8 L at every size; a brisk cruise, so that the domains a random start orders
+  into mix and merge before they can settle into circling each other.
 - ``milling``: a torus, M > 0.65 and P < 0.35, within about 12 s (median; 34 s at worst in
   the runs measured; 100 fish or more). A harmonic pull toward a home point (``anchoring``,
   the point is ``spawn_center``) holds the school in place; a slow turn rate
@@ -35,8 +40,9 @@ _RANDOM_START = dict(heading_spread=math.pi)
 
 _PRESETS = {
     "schooling": dict(
-        _RANDOM_START, alignment=8.0, perception_radius=4.0, attraction=0.3, optimal_distance=0.8,
-        centring=1.0, centring_slack=0.7, anchoring=0.0, wander=0.3),
+        _RANDOM_START, alignment=24.0, perception_radius=3.0, field_of_view=270.0, max_turn_rate=10.0,
+        max_acceleration=30.0, cruise_speed=3.0, attraction=0.0, spacing=4.0, optimal_distance=0.8,
+        collision_distance=0.5, avoidance=60.0, centring=1.0, centring_slack=1.3, anchoring=0.0, wander=0.3),
     "milling": dict(
         _RANDOM_START, anchoring=3.0, alignment=4.0, max_turn_rate=1.1, max_pitch=0.25, wander=0.1,
         drag=4.0, attraction=0.0, centring=0.0, avoidance=200.0, collision_distance=0.5,
