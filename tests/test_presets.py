@@ -147,14 +147,17 @@ def test_schooling_polarizes_ten_thousand_fish_and_keeps_their_spacing():
 
 
 # --------------------------------------------------------------------------------------------
-# milling: M > 0.65 and P < 0.35. Measured: 40 of 40 runs reached it, within 286 frames at the
-# median, 512 at the 90th percentile and 820 at worst (100 fish; 288, 469 and 659 at 300 fish),
-# and every one stayed in it for every frame after (and for 120 s in 12 more runs); M 0.91 -
-# 0.93, P 0.05 - 0.09 over the last 20 s.
+# milling: M > 0.65 and P < 0.35. Measured: 40 of 40 runs reached it, within 102 frames at the
+# median, 160 at the 90th percentile and 401 at worst (100 fish; 162, 255 and 294 at 300 fish),
+# and stayed in it after: every frame in 39 runs, all but two frames in the 40th (and for 120 s
+# in 12 more runs, reached by frame 562); M 0.86 - 0.87, P 0.07 - 0.08 over the last 20 s. At
+# 30 fish, 30 of 30 runs reached it by frame 446 (median 246) and stayed in it for 72 - 100 %
+# of the frames after (at least 80 % in 29 of them).
 
 MILLING_RUNS = [(100, s) for s in range(10)] + [(300, s) for s in range(3)]
-MILLING_FRAMES = 1008
-MILLING_BY = 900  # frames
+MILLING_SMALL_RUNS = [(30, s) for s in range(6)]
+MILLING_FRAMES = 576
+MILLING_BY = 432  # frames
 
 
 @pytest.fixture(scope="module")
@@ -162,21 +165,30 @@ def milling():
     return {key: run("milling", *key, frames=MILLING_FRAMES) for key in MILLING_RUNS}
 
 
-def test_milling_forms_a_torus_from_a_random_start_and_keeps_it(milling):
-    def check(tr):
-        p, m = order(tr)
-        if p[0] >= 0.35 or m[0] >= 0.35:
-            return f"not a random start: P {p[0]:.2f}, M {m[0]:.2f} at frame 0"
-        ok = (m > 0.65) & (p < 0.35)
-        r = reach(ok)
-        if r is None or r > MILLING_BY:
-            return f"the mill reached at frame {r}"
-        if np.mean(ok[r:]) < 0.9:
-            return f"in the mill for only {np.mean(ok[r:]):.0%} of the frames after {r}"
-        return None
+def mills(tr, staying):
+    """None if the torus is reached by MILLING_BY and kept for ``staying`` of the frames after."""
+    p, m = order(tr)
+    if p[0] >= 0.35 or m[0] >= 0.35:
+        return f"not a random start: P {p[0]:.2f}, M {m[0]:.2f} at frame 0"
+    ok = (m > 0.65) & (p < 0.35)
+    r = reach(ok)
+    if r is None or r > MILLING_BY:
+        return f"the mill reached at frame {r}"
+    if np.mean(ok[r:]) < staying:
+        return f"in the mill for only {np.mean(ok[r:]):.0%} of the frames after {r}"
+    return None
 
-    failed = failures(milling, check)
+
+def test_milling_forms_a_torus_from_a_random_start_and_keeps_it(milling):
+    failed = failures(milling, lambda tr: mills(tr, staying=0.9))
     assert len(failed) <= 2, failed
+
+
+def test_a_small_school_of_thirty_fish_mills_too():
+    # A small group tends to orbit the home point as one (P high) rather than spread round it.
+    runs = {key: run("milling", *key, frames=MILLING_FRAMES) for key in MILLING_SMALL_RUNS}
+    failed = failures(runs, lambda tr: mills(tr, staying=0.8))
+    assert len(failed) <= 1, failed
 
 
 def test_milling_circles_round_its_home_point(milling):
