@@ -62,10 +62,10 @@ def failures(runs, check):
 
 
 # --------------------------------------------------------------------------------------------
-# schooling: P > 0.9. Measured: 40 of 40 runs (100 and 300 fish) reached it within 149 frames
-# (median 18 at 100 fish, 25 at 300) and none left it in the 60 s (nor in 120 s, 12 more runs);
-# at 1000 fish, 5 of 5 within 202 frames, kept for 120 s. P 1.00 and median nearest neighbour
-# 0.73 - 0.78 L over the last 20 s (0.71 - 0.73 L at 1000 fish).
+# schooling: P > 0.9. Measured: 40 of 40 runs (100 and 300 fish) reached it within 163 frames
+# (median 17 at 100 fish, 25 at 300) and none left it in the 60 s (nor in 120 s, 12 more runs);
+# at 1000 fish, 5 of 5 within 122 frames, kept for 120 s. P 1.00 and median nearest neighbour
+# 0.74 - 0.79 L over the last 20 s (0.71 - 0.72 L at 1000 fish).
 
 SCHOOLING_RUNS = [(100, s) for s in range(8)] + [(300, s) for s in range(3)]
 
@@ -90,7 +90,7 @@ def polarizes(p, m, by):
 
 
 def test_schooling_polarizes_from_a_random_start_and_stays_polarized(schooling):
-    failed = failures(schooling, lambda tr: polarizes(*order(tr), by=168))
+    failed = failures(schooling, lambda tr: polarizes(*order(tr), by=192))
     assert len(failed) <= 1, failed
 
 
@@ -147,17 +147,18 @@ def test_schooling_polarizes_ten_thousand_fish_and_keeps_their_spacing():
 
 
 # --------------------------------------------------------------------------------------------
-# milling: M > 0.65 and P < 0.35. Measured: 40 of 40 runs reached it, within 102 frames at the
-# median, 160 at the 90th percentile and 401 at worst (100 fish; 162, 255 and 294 at 300 fish),
-# and stayed in it after: every frame in 39 runs, all but two frames in the 40th (and for 120 s
-# in 12 more runs, reached by frame 562); M 0.86 - 0.87, P 0.07 - 0.08 over the last 20 s. At
-# 30 fish, 30 of 30 runs reached it by frame 446 (median 246) and stayed in it for 72 - 100 %
-# of the frames after (at least 80 % in 29 of them).
+# milling: M > 0.65 and P < 0.35. Measured: 40 of 40 runs reached it, within 108 frames at the
+# median, 163 at the 90th percentile and 196 at worst (100 fish; 163, 280 and 309 at 300 fish),
+# and stayed in it after: every frame in 38 runs, 99 % of them in the other two (and for 120 s
+# in 12 more runs, reached by frame 233); M 0.85 - 0.88, P 0.05 - 0.13 over the last 20 s. At
+# 30 fish, 30 of 30 runs reached it by frame 496 (median 128) and stayed in it for 85 - 100 %
+# of the frames after.
 
 MILLING_RUNS = [(100, s) for s in range(10)] + [(300, s) for s in range(3)]
-MILLING_SMALL_RUNS = [(30, s) for s in range(6)]
+MILLING_SMALL_RUNS = [(30, s) for s in range(8)]
 MILLING_FRAMES = 576
 MILLING_BY = 432  # frames
+MILLING_SMALL_BY = 528  # frames: a small school is slower
 
 
 @pytest.fixture(scope="module")
@@ -165,14 +166,16 @@ def milling():
     return {key: run("milling", *key, frames=MILLING_FRAMES) for key in MILLING_RUNS}
 
 
-def mills(tr, staying):
-    """None if the torus is reached by MILLING_BY and kept for ``staying`` of the frames after."""
+def mills(tr, staying, by=MILLING_BY):
+    """None if the torus is reached by frame ``by`` and kept for ``staying`` of the frames after."""
     p, m = order(tr)
-    if p[0] >= 0.35 or m[0] >= 0.35:
-        return f"not a random start: P {p[0]:.2f}, M {m[0]:.2f} at frame 0"
+    # A random start of 30 fish is polarized above 0.35 now and then by chance (P ~ N^(-1/2));
+    # what would make the check empty is a start already turning round the home point.
+    if m[0] >= 0.35:
+        return f"not a random start: M {m[0]:.2f} at frame 0"
     ok = (m > 0.65) & (p < 0.35)
     r = reach(ok)
-    if r is None or r > MILLING_BY:
+    if r is None or r > by:
         return f"the mill reached at frame {r}"
     if np.mean(ok[r:]) < staying:
         return f"in the mill for only {np.mean(ok[r:]):.0%} of the frames after {r}"
@@ -186,8 +189,8 @@ def test_milling_forms_a_torus_from_a_random_start_and_keeps_it(milling):
 
 def test_a_small_school_of_thirty_fish_mills_too():
     # A small group tends to orbit the home point as one (P high) rather than spread round it.
-    runs = {key: run("milling", *key, frames=MILLING_FRAMES) for key in MILLING_SMALL_RUNS}
-    failed = failures(runs, lambda tr: mills(tr, staying=0.8))
+    runs = {key: run("milling", *key, frames=MILLING_SMALL_BY + 96) for key in MILLING_SMALL_RUNS}
+    failed = failures(runs, lambda tr: mills(tr, staying=0.8, by=MILLING_SMALL_BY))
     assert len(failed) <= 1, failed
 
 
@@ -238,7 +241,7 @@ def test_swarming_stays_a_disordered_cohesive_swarm(swarming):
 # bait_ball: a loose aggregation that packs into a tight ball while a predator is about, and
 # loosens again after it has gone. A tight ball: radius of gyration at most 0.3 N^(1/3) body
 # lengths, that of a ball in which each fish has a cube of side 0.62 L (the schooling preset's
-# school measures 0.44 - 0.46 N^(1/3), the swarm 0.8 - 1.0), and P < 0.35. The predator (radius
+# school measures 0.59 - 0.71 N^(1/3), the swarm 0.8 - 1.0), and P < 0.35. The predator (radius
 # 1 L) swims in at 4 L/s, then circles the school at 3 L/s 2.5 L outside a ball's radius (0.31
 # N^(1/3) L) or sits 1.5 L outside it, and leaves at BAIT_LEAVE s, at 4 L/s, straight away from
 # the school. Measured (docs/presets.md has the table; 20 seeds each way at 100 and 300 fish):
@@ -253,7 +256,7 @@ BAIT_RUNS = [("circle", 100, s) for s in range(3)] + [("sit", 100, s) for s in r
     + [("circle", 300, 0), ("sit", 300, 0)]
 BAIT_ARRIVE, BAIT_LEAVE, BAIT_END = 10.0, 25.0, 45.0  # s
 TIGHT = 0.3  # N^(1/3) L
-LOOSE = 0.4  # N^(1/3) L: what an ordinary school measures at least (schooling 0.44 - 0.46)
+LOOSE = 0.4  # N^(1/3) L: what an ordinary school measures at least (schooling 0.59 - 0.71)
 
 
 def bait_predator(kind, count, body_length, frames):

@@ -5,7 +5,7 @@ what makes its state, every parameter its state depends on, so that a change of 
 defaults does not silently move a preset out of its state. What each one is, the mechanism
 and the figures measured are in docs/presets.md; in short (P polarization, M milling):
 
-- ``schooling``: a polarized school, P > 0.9 within 1 - 2 s (median) at 30 - 1000 fish (8 s at
+- ``schooling``: a polarized school, P > 0.9 within 1 - 2 s (median) at 30 - 1000 fish (7 s at
   worst), and within 8 s at the median at 10,000 fish (20 s at worst, when the random start
   splits into sub-schools that have to find each other again). Strong, fast alignment over a
   wide zone of orientation (Couzin et al. 2002: a wide orientation zone gives a parallel
@@ -14,8 +14,8 @@ and the figures measured are in docs/presets.md; in short (P polarization, M mil
   stays 0.5 - 0.8 L at every size; a brisk cruise, so that the domains a random start orders
   into mix and merge before they can settle into circling each other.
 - ``milling``: a torus, M > 0.65 and P < 0.35, within about 4 s (median, 100 fish; 7 s at
-  300) and 17 s at worst in the 60 s runs measured at 100 - 300 fish (23 s in a 120 s one; 12 s
-  at the median at 1000 fish); 30 fish mill too, less steadily. A harmonic pull toward a home
+  300) and 13 s at worst in the runs measured at 100 - 300 fish (9 s at the median at 1000
+  fish); 30 fish mill too, less steadily. A harmonic pull toward a home
   point (``anchoring``, the point is ``spawn_center``) holds the school in place; a turn-rate
   limit (``max_turn_rate``, as in Couzin's model) keeps the fish from turning tighter than
   about 1.4 L, so they circle round an emptier core, and each lap takes 2.5 s (neighbours
