@@ -5,6 +5,7 @@
 // baseline's to the bit.
 #include "simd_pack_avx2.h"
 
+#include "motion_kernel_impl.h"
 #include "neighbour_kernel_impl.h"
 #include "simd_path.h"
 #include "wave_kernel_impl.h"
@@ -12,6 +13,6 @@
 namespace shoal {
 
 extern const Kernels kKernelsAvx2 = {kSimdPathName, &sense_neighbours_impl, &list_neighbours_impl,
-                                     &wave_angles_impl};
+                                     &wave_angles_impl, &integrate_impl};
 
 }  // namespace shoal

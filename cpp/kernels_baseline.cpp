@@ -1,6 +1,7 @@
 // The kernels for baseline x86-64 (SSE2): compiled with the project's default flags.
 #include "simd_pack_baseline.h"
 
+#include "motion_kernel_impl.h"
 #include "neighbour_kernel_impl.h"
 #include "simd_path.h"
 #include "wave_kernel_impl.h"
@@ -8,6 +9,6 @@
 namespace shoal {
 
 extern const Kernels kKernelsBaseline = {kSimdPathName, &sense_neighbours_impl, &list_neighbours_impl,
-                                         &wave_angles_impl};
+                                         &wave_angles_impl, &integrate_impl};
 
 }  // namespace shoal

@@ -10,38 +10,12 @@ namespace shoal {
 
 namespace {
 
-constexpr float kTwoPi = 6.283185307179586f;
-
-// Below this speed (body lengths a second) a fish turns as if it swam this fast: it can still
-// turn on the spot, but no faster than the turn-radius limit allows at this speed.
-constexpr float kTurningSpeedFloor = 0.05f;
-
 // Unit vector to the fish's left, horizontal, for a heading that is not vertical (the pitch
 // limit keeps it so).
 glm::vec3 left_of(const glm::vec3& heading) {
   const glm::vec3 left(-heading.y, heading.x, 0.0f);  // z_hat x heading
   const float n = glm::length(left);
   return n > 1e-6f ? left / n : glm::vec3(0.0f, 1.0f, 0.0f);
-}
-
-// Keeps the heading's climb angle within the pitch limit, keeping its compass direction.
-glm::vec3 limit_pitch(const glm::vec3& heading, const glm::vec3& fallback, float sin_max_pitch) {
-  if (std::fabs(heading.z) <= sin_max_pitch) return heading;
-  glm::vec3 horizontal(heading.x, heading.y, 0.0f);
-  float h = glm::length(horizontal);
-  if (h < 1e-6f) {
-    horizontal = glm::vec3(fallback.x, fallback.y, 0.0f);
-    h = glm::length(horizontal);
-  }
-  const float cos_max = std::sqrt(1.0f - sin_max_pitch * sin_max_pitch);
-  return glm::vec3(horizontal * (cos_max / h)) + glm::vec3(0.0f, 0.0f, std::copysign(sin_max_pitch, heading.z));
-}
-
-// Signed turn (rad) from one heading to the next about the vertical, positive to the left.
-float yaw_angle(const glm::vec3& from, const glm::vec3& to) {
-  const float cross_z = from.x * to.y - from.y * to.x;
-  const float dot_h = from.x * to.x + from.y * to.y;
-  return std::atan2(cross_z, dot_h);
 }
 
 }  // namespace
@@ -51,68 +25,42 @@ float tail_beat_frequency(float speed, const FishTraits& fish, const Coefficient
   return std::min(std::max(f, c.min_frequency), c.max_frequency);
 }
 
-Kinematics integrate(const Kinematics& now, const FishTraits& fish, const glm::vec3& steering,
-                     float noise_left, float noise_up, float dt, float smoothing,
-                     const Coefficients& c) {
-  const float l = fish.length;
-  Kinematics next;
-
-  // Speed. Along the heading the equation of motion is U' = alpha - gamma U + a_t, with the
-  // propulsion alpha = gamma U_cruise so that a lone fish settles at its cruise speed. Drag is
-  // taken implicitly, U1 = (U + dt (alpha + a_t)) / (1 + gamma dt): stable for any dt.
-  const float along = glm::dot(steering, now.heading);
-  const float alpha = c.drag * c.cruise_speed * l;
-  const float speed = (now.speed + dt * (alpha + along)) / (1.0f + c.drag * dt);
-  next.speed = std::min(std::max(speed, c.min_speed * l), c.max_speed * l);
-  // A fish cannot swim backwards. The braking that would take it below its slowest speed is
-  // unmet, as an acceleration (solving the speed update for a_t): it turns the fish instead,
-  // so a fish asked to go back the way it came turns round rather than stalling against a wall.
-  const float unmet = std::max(0.0f, (c.min_speed * l - speed) * (1.0f + c.drag * dt) / dt);
-
-  // Heading. Across the heading, the steering and a random drift turn the body axis: a normal
-  // acceleration a_n turns a body moving at U at omega = |a_n| / U. The drift is rotational
-  // diffusion, an angle of standard deviation wander sqrt(dt) a step (a third as much in the
-  // vertical: fish hold their depth), written as the acceleration that turns by that angle.
-  const glm::vec3 left = left_of(now.heading);
-  const glm::vec3 up = glm::cross(now.heading, left);
-  // The turn is taken at the new speed, the speed the fish covers its path with this step, so
-  // that the radius limit holds for the path actually swept.
-  const float turning_speed = std::max(next.speed, kTurningSpeedFloor * l);
-  const float drift = c.wander * turning_speed / std::sqrt(dt);
-  glm::vec3 lateral = steering - along * now.heading;
-  // A fish turns round by yawing, not by looping over the top, and it commits to a side: the
-  // one the request leans to when the turn begins (dead astern: left), kept until it need not
-  // turn round any more, so that a request flickering from side to side cannot stall it.
-  next.turning_round = 0.0f;
-  if (unmet > 0.0f) {
-    next.turning_round = now.turning_round != 0.0f ? now.turning_round
-                                                   : (glm::dot(lateral, left) >= 0.0f ? 1.0f : -1.0f);
-    lateral += (next.turning_round * unmet) * left;
+void MotionBlock::set(int lane, const Kinematics& now, const FishTraits& fish, const float steering_m_s2[3],
+                      float noise_left_sample, float noise_up_sample) {
+  for (int a = 0; a < 3; ++a) {
+    position[a][lane] = now.position[a];
+    heading[a][lane] = now.heading[a];
+    steering[a][lane] = steering_m_s2[a];
   }
-  const glm::vec3 normal = lateral + drift * (noise_left * left + (noise_up / 3.0f) * up);
-  const float normal_magnitude = glm::length(normal);
-  // The turn rate is capped twice: by the muscles (max_turn_rate), and by the tightest
-  // routine turn radius R, omega <= U / R.
-  const float max_rate = std::min(c.max_turn_rate, turning_speed / (c.min_turn_radius * l));
-  const float turn = std::min(normal_magnitude / turning_speed, max_rate) * dt;
-  glm::vec3 heading = now.heading;
-  if (normal_magnitude > 0.0f && turn > 0.0f) {
-    heading = std::cos(turn) * now.heading + std::sin(turn) * (normal / normal_magnitude);
+  speed[lane] = now.speed;
+  phase[lane] = now.phase;
+  yaw_rate[lane] = now.yaw_rate;
+  turning_round[lane] = now.turning_round;
+  length[lane] = fish.length;
+  swimming_number[lane] = fish.swimming_number;
+  noise_left[lane] = noise_left_sample;
+  noise_up[lane] = noise_up_sample;
+}
+
+Kinematics MotionBlock::get(int lane) const {
+  Kinematics k;
+  for (int a = 0; a < 3; ++a) {
+    k.position[a] = position[a][lane];
+    k.heading[a] = heading[a][lane];
   }
-  heading = glm::normalize(limit_pitch(glm::normalize(heading), now.heading, c.sin_max_pitch));
-  next.heading = heading;
+  k.speed = speed[lane];
+  k.phase = phase[lane];
+  k.yaw_rate = yaw_rate[lane];
+  k.turning_round = turning_round[lane];
+  return k;
+}
 
-  // The yaw rate that drives bank and bend, low-pass filtered so they do not flicker.
-  const float yaw_rate = yaw_angle(now.heading, heading) / dt;
-  next.yaw_rate = now.yaw_rate + smoothing * (yaw_rate - now.yaw_rate);
-
-  // Semi-implicit Euler: the new velocity moves the fish.
-  next.position = now.position + (dt * next.speed) * heading;
-
-  // The wave's phase is integrated, phi += 2 pi f dt, so the body never jumps when f changes.
-  const float phase = now.phase + kTwoPi * tail_beat_frequency(next.speed, fish, c) * dt;
-  next.phase = phase - kTwoPi * std::floor(phase / kTwoPi);
-  return next;
+void MotionBlock::pad(int count) {
+  const int end = (count + 7) / 8 * 8;
+  for (int lane = count; lane < end; ++lane) {
+    const float first_steering[3] = {steering[0][0], steering[1][0], steering[2][0]};
+    set(lane, get(0), FishTraits{length[0], swimming_number[0]}, first_steering, noise_left[0], noise_up[0]);
+  }
 }
 
 glm::quat body_orientation(const glm::vec3& heading, float yaw_rate, const Coefficients& c) {

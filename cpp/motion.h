@@ -9,6 +9,7 @@
 #include <array>
 
 #include "coefficients.h"
+#include "motion_block.h"
 #include "swim_wave.h"
 
 namespace shoal {
@@ -32,12 +33,6 @@ struct FishTraits {
 /// Tail-beat frequency (Hz) from Nagai's swimming number: Sw = U / (f l), so f = U / (Sw l),
 /// clamped to the physiological range.
 float tail_beat_frequency(float speed, const FishTraits& fish, const Coefficients& c);
-
-/// Advances one fish by dt (s) under the allocated steering (m/s^2) and a heading-noise sample
-/// (two standard normal numbers). `smoothing` is 1 - exp(-dt / turn_smoothing).
-Kinematics integrate(const Kinematics& now, const FishTraits& fish, const glm::vec3& steering,
-                     float noise_left, float noise_up, float dt, float smoothing,
-                     const Coefficients& c);
 
 /// Body frame as a unit quaternion (fish frame to world): forward along the heading, dorsal
 /// side up, banked into the turn.

@@ -234,22 +234,33 @@ void School::substep(float dt) {
   const std::uint64_t counter = 4 * substep_;
   const bool wander = c_.wander > 0.0f;
   const std::vector<int>& order = lists_.order();
+  const Kernels& k = kernels();
   pool_->parallel_for(count(), [&](int begin, int end) {
     sense_neighbours(lists_.snapshot(), lists_.grid(), c_, begin, end, &senses_[begin], lists_.view());
-    for (int s = begin; s < end; ++s) {
-      // Slots are in grid order, the state in fish order: ask for a later fish's state ahead
-      // of time, or a big school waits on memory (a fifth of a step at 100,000 fish).
-      if (s + kPrefetchAhead < end) prefetch_fish(order[s + kPrefetchAhead]);
-      const int i = order[s];
-      const Kinematics& now = state_[i];
-      const FishTraits& fish = traits_[i];
-      const glm::vec3 steering =
-          allocate(requests_for(i, senses_[s], school, surroundings_), c_.max_acceleration * fish.length);
-      const NormalPair noise = wander ? random_normal_pair(seed, wander_stream(i), counter) : NormalPair{0.0, 0.0};
-      const float noise_left = float(noise.first), noise_up = float(noise.second);
-      Kinematics next = integrate(now, fish, steering, noise_left, noise_up, dt, smoothing, c_);
-      constrain_move(step_start_[i], now.position, &next.position, &next.heading, fish.length, surroundings_, c_);
-      next_[i] = next;
+    MotionBlock block;
+    for (int s0 = begin; s0 < end; s0 += MotionBlock::kLanes) {
+      const int n = std::min(MotionBlock::kLanes, end - s0);
+      for (int lane = 0; lane < n; ++lane) {
+        const int s = s0 + lane;
+        // Slots are in grid order, the state in fish order: ask for a later fish's state ahead
+        // of time, or a big school waits on memory (a fifth of a step at 100,000 fish).
+        if (s + kPrefetchAhead < end) prefetch_fish(order[s + kPrefetchAhead]);
+        const int i = order[s];
+        const FishTraits& fish = traits_[i];
+        const glm::vec3 steering =
+            allocate(requests_for(i, senses_[s], school, surroundings_), c_.max_acceleration * fish.length);
+        const NormalPair noise = wander ? random_normal_pair(seed, wander_stream(i), counter) : NormalPair{0.0, 0.0};
+        const float steering_m_s2[3] = {steering.x, steering.y, steering.z};
+        block.set(lane, state_[i], fish, steering_m_s2, float(noise.first), float(noise.second));
+      }
+      k.integrate(&block, n, dt, smoothing, c_);
+      for (int lane = 0; lane < n; ++lane) {
+        const int i = order[s0 + lane];
+        Kinematics next = block.get(lane);
+        constrain_move(step_start_[i], state_[i].position, &next.position, &next.heading, traits_[i].length,
+                       surroundings_, c_);
+        next_[i] = next;
+      }
     }
   });
   std::swap(state_, next_);

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "coefficients.h"
+#include "motion_block.h"
 #include "neighbour_kernel.h"
 
 namespace shoal {
@@ -29,6 +31,9 @@ struct Kernels {
   void (*wave_angles)(const float* phase, const float* scale, const float* bend, int count,
                       const float* amplitude, const float* cos_delay, const float* sin_delay,
                       const float* arc, float* out_angles);
+  /// Advances the first `count` fish of `block` by one substep of dt (s) (motion.h);
+  /// `smoothing` is 1 - exp(-dt / turn_smoothing).
+  void (*integrate)(MotionBlock* block, int count, float dt, float smoothing, const Coefficients& c);
 };
 
 extern const Kernels kKernelsBaseline;

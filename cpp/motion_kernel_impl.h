@@ -1,0 +1,164 @@
+// Locomotion in bulk: a block of fish advanced by one substep, eight at a time, written once
+// against the SIMD pack interface and compiled once per path (see neighbour_kernel_impl.h).
+// Internal linkage throughout.
+//
+// Every lane does the IEEE operations the one-fish formulas below spell out, in their order,
+// with both sides of each choice computed and one selected. The transcendental functions (the
+// sine and cosine of the turn, the atan2 of the yaw) are the C library's, called lane by lane:
+// the same calls on either path, so a school steps to the same bits on both.
+#pragma once
+
+#include <cmath>
+
+#include "coefficients.h"
+#include "motion_block.h"
+
+namespace shoal {
+namespace {
+
+// The F8 packs' std::floor, for |x| < 2^31: truncation, one less where that rounded up.
+inline F8 floor_pack(F8 x) {
+  const F8 t = truncate(x);
+  return t - select(x < t, splat(1.0f), splat(0.0f));
+}
+
+// f(lane) for each of the eight lanes, through memory: the same call as a scalar loop makes.
+template <class Function>
+inline F8 per_lane(F8 a, Function f) {
+  alignas(32) float v[8];
+  store(v, a);
+  for (float& x : v) x = f(x);
+  return load(v);
+}
+
+// (a.b) as glm::dot sums a vec3's products: (x + y) + z.
+inline F8 dot3(F8 ax, F8 ay, F8 az, F8 bx, F8 by, F8 bz) { return (ax * bx + ay * by) + az * bz; }
+
+// Eight fish, lanes [0, 8) of the block from `at`. kMotionLanes in motion.h is the lane count.
+inline void integrate_pack(MotionBlock& b, int at, float dt_s, float smoothing_s, const Coefficients& c) {
+  const F8 zero = splat(0.0f), one = splat(1.0f);
+  const F8 dt = splat(dt_s), smoothing = splat(smoothing_s);
+  const F8 drag = splat(c.drag);
+  const F8 l = load(b.length + at);
+  const F8 hx = load(b.heading[0] + at), hy = load(b.heading[1] + at), hz = load(b.heading[2] + at);
+  const F8 sx = load(b.steering[0] + at), sy = load(b.steering[1] + at), sz = load(b.steering[2] + at);
+  const F8 now_speed = load(b.speed + at);
+
+  // Speed. Along the heading the equation of motion is U' = alpha - gamma U + a_t, with the
+  // propulsion alpha = gamma U_cruise so that a lone fish settles at its cruise speed. Drag is
+  // taken implicitly, U1 = (U + dt (alpha + a_t)) / (1 + gamma dt): stable for any dt.
+  const F8 along = dot3(sx, sy, sz, hx, hy, hz);
+  const F8 alpha = splat(c.drag * c.cruise_speed) * l;
+  const F8 damping = one + drag * dt;
+  const F8 raw_speed = (now_speed + dt * (alpha + along)) / damping;
+  const F8 slowest = splat(c.min_speed) * l;
+  const F8 speed = min(max(raw_speed, slowest), splat(c.max_speed) * l);
+  // A fish cannot swim backwards. The braking that would take it below its slowest speed is
+  // unmet, as an acceleration (solving the speed update for a_t): it turns the fish instead,
+  // so a fish asked to go back the way it came turns round rather than stalling against a wall.
+  const F8 unmet = max(zero, ((slowest - raw_speed) * damping) / dt);
+
+  // Heading. Across the heading, the steering and a random drift turn the body axis: a normal
+  // acceleration a_n turns a body moving at U at omega = |a_n| / U. The drift is rotational
+  // diffusion, an angle of standard deviation wander sqrt(dt) a step (a third as much in the
+  // vertical: fish hold their depth), written as the acceleration that turns by that angle.
+  // The left is horizontal, z_hat x heading (the pitch limit keeps the heading off vertical);
+  // up = heading x left.
+  const F8 left_n = sqrt((hy * hy + hx * hx) + zero * zero);
+  const M8 has_left = left_n > splat(1e-6f);
+  const F8 left_x = select(has_left, (-hy) / left_n, zero);
+  const F8 left_y = select(has_left, hx / left_n, one);
+  const F8 left_z = select(has_left, zero / left_n, zero);
+  const F8 up_x = hy * left_z - left_y * hz;
+  const F8 up_y = hz * left_x - left_z * hx;
+  const F8 up_z = hx * left_y - left_x * hy;
+  // The turn is taken at the new speed, the speed the fish covers its path with this step, so
+  // that the radius limit holds for the path actually swept.
+  const F8 turning_speed = max(speed, splat(kTurningSpeedFloor) * l);
+  const F8 drift = (splat(c.wander) * turning_speed) / splat(std::sqrt(dt_s));
+  F8 lat_x = sx - along * hx, lat_y = sy - along * hy, lat_z = sz - along * hz;
+  // A fish turns round by yawing, not by looping over the top, and it commits to a side: the
+  // one the request leans to when the turn begins (dead astern: left), kept until it need not
+  // turn round any more, so that a request flickering from side to side cannot stall it.
+  const M8 braking = unmet > zero;
+  const F8 now_round = load(b.turning_round + at);
+  const F8 side = select(dot3(lat_x, lat_y, lat_z, left_x, left_y, left_z) >= zero, one, -one);
+  const F8 round = select(braking, select(now_round != zero, now_round, side), zero);
+  const F8 round_push = round * unmet;
+  lat_x = select(braking, lat_x + round_push * left_x, lat_x);
+  lat_y = select(braking, lat_y + round_push * left_y, lat_y);
+  lat_z = select(braking, lat_z + round_push * left_z, lat_z);
+  const F8 noise_left = load(b.noise_left + at), noise_up = load(b.noise_up + at) / splat(3.0f);
+  const F8 nx = lat_x + drift * (noise_left * left_x + noise_up * up_x);
+  const F8 ny = lat_y + drift * (noise_left * left_y + noise_up * up_y);
+  const F8 nz = lat_z + drift * (noise_left * left_z + noise_up * up_z);
+  const F8 normal_magnitude = sqrt(dot3(nx, ny, nz, nx, ny, nz));
+  // The turn rate is capped twice: by the muscles (max_turn_rate), and by the tightest
+  // routine turn radius R, omega <= U / R.
+  const F8 max_rate = min(splat(c.max_turn_rate), turning_speed / (splat(c.min_turn_radius) * l));
+  const F8 turn = min(normal_magnitude / turning_speed, max_rate) * dt;
+  const M8 turns = (normal_magnitude > zero) & (turn > zero);
+  const F8 cos_turn = per_lane(turn, [](float x) { return std::cos(x); });
+  const F8 sin_turn = per_lane(turn, [](float x) { return std::sin(x); });
+  F8 tx = select(turns, cos_turn * hx + sin_turn * (nx / normal_magnitude), hx);
+  F8 ty = select(turns, cos_turn * hy + sin_turn * (ny / normal_magnitude), hy);
+  F8 tz = select(turns, cos_turn * hz + sin_turn * (nz / normal_magnitude), hz);
+  // glm::normalize: v times 1 / sqrt(v.v).
+  F8 inverse = one / sqrt(dot3(tx, ty, tz, tx, ty, tz));
+  tx = tx * inverse, ty = ty * inverse, tz = tz * inverse;
+  // The climb angle within the pitch limit, keeping the compass direction (or the one before,
+  // for a heading straight up or down).
+  const F8 sin_max = splat(c.sin_max_pitch);
+  const M8 too_steep = sin_max < select(tz < zero, -tz, tz);
+  F8 flat_x = tx, flat_y = ty;
+  F8 flat_n = sqrt((tx * tx + ty * ty) + zero * zero);
+  const M8 vertical = flat_n < splat(1e-6f);
+  flat_x = select(vertical, hx, flat_x);
+  flat_y = select(vertical, hy, flat_y);
+  flat_n = select(vertical, sqrt((hx * hx + hy * hy) + zero * zero), flat_n);
+  const F8 flat_scale = splat(std::sqrt(1.0f - c.sin_max_pitch * c.sin_max_pitch)) / flat_n;
+  tx = select(too_steep, flat_x * flat_scale + zero, tx);
+  ty = select(too_steep, flat_y * flat_scale + zero, ty);
+  tz = select(too_steep, zero * flat_scale + select(tz < zero, -sin_max, sin_max), tz);
+  inverse = one / sqrt(dot3(tx, ty, tz, tx, ty, tz));
+  tx = tx * inverse, ty = ty * inverse, tz = tz * inverse;
+
+  // The yaw rate that drives bank and bend, low-pass filtered so they do not flicker: the
+  // signed turn about the vertical, positive to the left, over dt.
+  const F8 cross_z = hx * ty - hy * tx;
+  const F8 dot_h = hx * tx + hy * ty;
+  alignas(32) float yaw[8], cz[8], dh[8];
+  store(cz, cross_z);
+  store(dh, dot_h);
+  for (int k = 0; k < 8; ++k) yaw[k] = std::atan2(cz[k], dh[k]);
+  const F8 yaw_rate = load(yaw) / dt;
+  const F8 now_yaw_rate = load(b.yaw_rate + at);
+  store(b.yaw_rate + at, now_yaw_rate + smoothing * (yaw_rate - now_yaw_rate));
+
+  // Semi-implicit Euler: the new velocity moves the fish.
+  const F8 stride = dt * speed;
+  store(b.position[0] + at, load(b.position[0] + at) + stride * tx);
+  store(b.position[1] + at, load(b.position[1] + at) + stride * ty);
+  store(b.position[2] + at, load(b.position[2] + at) + stride * tz);
+
+  // The wave's phase is integrated, phi += 2 pi f dt, so the body never jumps when f changes;
+  // f from Nagai's swimming number (tail_beat_frequency, motion.h).
+  const F8 two_pi = splat(kTwoPi);
+  const F8 frequency = min(max(speed / (load(b.swimming_number + at) * l), splat(c.min_frequency)), splat(c.max_frequency));
+  const F8 phase = load(b.phase + at) + (two_pi * frequency) * dt;
+  store(b.phase + at, phase - two_pi * floor_pack(phase / two_pi));
+  store(b.heading[0] + at, tx);
+  store(b.heading[1] + at, ty);
+  store(b.heading[2] + at, tz);
+  store(b.speed + at, speed);
+  store(b.turning_round + at, round);
+}
+
+void integrate_impl(MotionBlock* block, int count, float dt, float smoothing, const Coefficients& c) {
+  // Lanes past `count` are copies of the first fish: every lane computes finite numbers.
+  block->pad(count);
+  for (int at = 0; at < count; at += 8) integrate_pack(*block, at, dt, smoothing, c);
+}
+
+}  // namespace
+}  // namespace shoal
