@@ -4,11 +4,13 @@
 #include "motion_kernel_impl.h"
 #include "neighbour_kernel_impl.h"
 #include "simd_path.h"
+#include "steering_kernel_impl.h"
 #include "wave_kernel_impl.h"
 
 namespace shoal {
 
 extern const Kernels kKernelsBaseline = {kSimdPathName, &sense_neighbours_impl, &list_neighbours_impl,
-                                         &wave_angles_impl, &integrate_impl};
+                                         &wave_angles_impl, &steer_impl, &allocate_impl,
+                                     &integrate_impl};
 
 }  // namespace shoal

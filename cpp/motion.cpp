@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "neighbour_kernel.h"
+
 namespace shoal {
 
 namespace {
@@ -25,12 +27,15 @@ float tail_beat_frequency(float speed, const FishTraits& fish, const Coefficient
   return std::min(std::max(f, c.min_frequency), c.max_frequency);
 }
 
-void MotionBlock::set(int lane, const Kinematics& now, const FishTraits& fish, const float steering_m_s2[3],
+void MotionBlock::set(int lane, const Kinematics& now, const FishTraits& fish, const NeighbourSums& senses,
                       float noise_left_sample, float noise_up_sample) {
   for (int a = 0; a < 3; ++a) {
     position[a][lane] = now.position[a];
     heading[a][lane] = now.heading[a];
-    steering[a][lane] = steering_m_s2[a];
+    nearest_offset[a][lane] = senses.nearest_offset[a];
+    personal_space[a][lane] = senses.personal_space[a];
+    heading_sum[a][lane] = senses.heading_sum[a];
+    spring_sum[a][lane] = senses.spring_sum[a];
   }
   speed[lane] = now.speed;
   phase[lane] = now.phase;
@@ -38,6 +43,9 @@ void MotionBlock::set(int lane, const Kinematics& now, const FishTraits& fish, c
   turning_round[lane] = now.turning_round;
   length[lane] = fish.length;
   swimming_number[lane] = fish.swimming_number;
+  nearest_distance2[lane] = senses.nearest_distance2;
+  visible[lane] = float(senses.visible);
+  sensed[lane] = float(senses.sensed);
   noise_left[lane] = noise_left_sample;
   noise_up[lane] = noise_up_sample;
 }
@@ -57,9 +65,13 @@ Kinematics MotionBlock::get(int lane) const {
 
 void MotionBlock::pad(int count) {
   const int end = (count + 7) / 8 * 8;
-  for (int lane = count; lane < end; ++lane) {
-    const float first_steering[3] = {steering[0][0], steering[1][0], steering[2][0]};
-    set(lane, get(0), FishTraits{length[0], swimming_number[0]}, first_steering, noise_left[0], noise_up[0]);
+  for (float* field : {&position[0][0], &position[1][0], &position[2][0], &heading[0][0], &heading[1][0],
+                       &heading[2][0], speed, phase, yaw_rate, turning_round, length, swimming_number,
+                       &nearest_offset[0][0], &nearest_offset[1][0], &nearest_offset[2][0], nearest_distance2,
+                       &personal_space[0][0], &personal_space[1][0], &personal_space[2][0], &heading_sum[0][0],
+                       &heading_sum[1][0], &heading_sum[2][0], &spring_sum[0][0], &spring_sum[1][0],
+                       &spring_sum[2][0], visible, sensed, noise_left, noise_up}) {
+    for (int lane = count; lane < end; ++lane) field[lane] = field[0];
   }
 }
 

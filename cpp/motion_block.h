@@ -7,6 +7,7 @@ namespace shoal {
 
 struct Kinematics;
 struct FishTraits;
+struct NeighbourSums;
 
 /// 2 pi, in float.
 constexpr float kTwoPi = 6.283185307179586f;
@@ -15,13 +16,15 @@ constexpr float kTwoPi = 6.283185307179586f;
 /// turn on the spot, but no faster than the turn-radius limit allows at this speed.
 constexpr float kTurningSpeedFloor = 0.05f;
 
-/// A block of fish that one substep advances together, struct of arrays, a fish to a lane: the
-/// state in (`position` .. `turning_round`), and out again, advanced; with each fish's length
-/// and swimming number, its allocated steering (m/s^2) and its heading-noise sample (two
-/// standard normal numbers). The kernel (Kernels::integrate, motion_kernel_impl.h) runs eight
-/// lanes at a time; `pad` fills the lanes past the last fish with copies of the first.
+/// A block of fish that one substep advances together, struct of arrays, a fish to a lane, for
+/// the kernels of simd_path.h, which run eight lanes at a time: what each fish senses, the
+/// steering it asks for and is allocated (Kernels::steer, Kernels::allocate,
+/// steering_kernel_impl.h), and its state, advanced in place (Kernels::integrate,
+/// motion_kernel_impl.h). The kernels run over whole packs of eight: `pad` fills the inputs of the
+/// lanes past the last fish with copies of the first, so that they compute finite numbers.
 struct MotionBlock {
   static constexpr int kLanes = 64;  // a multiple of 8
+  // The state, in and out.
   alignas(32) float position[3][kLanes];  // m
   alignas(32) float heading[3][kLanes];   // unit
   alignas(32) float speed[kLanes];        // m/s
@@ -30,11 +33,23 @@ struct MotionBlock {
   alignas(32) float turning_round[kLanes];
   alignas(32) float length[kLanes];           // m
   alignas(32) float swimming_number[kLanes];  // Sw
-  alignas(32) float steering[3][kLanes];      // m/s^2
+  // What the fish senses of its neighbours (NeighbourSums, neighbour_kernel.h).
+  alignas(32) float nearest_offset[3][kLanes];  // m
+  alignas(32) float nearest_distance2[kLanes];  // m^2
+  alignas(32) float personal_space[3][kLanes];
+  alignas(32) float heading_sum[3][kLanes];
+  alignas(32) float spring_sum[3][kLanes];  // m
+  alignas(32) float visible[kLanes];        // a count, exact in float
+  alignas(32) float sensed[kLanes];         // a count, exact in float
+  // The requests (m/s^2) in the order allocation takes them, and what is allocated.
+  enum Request { kBoundary, kFlee, kCollision, kAlignment, kSchooling, kGoal, kRequests };
+  alignas(32) float request[kRequests][3][kLanes];
+  alignas(32) float steering[3][kLanes];
+  // Heading noise: two standard normal numbers.
   alignas(32) float noise_left[kLanes];
   alignas(32) float noise_up[kLanes];
 
-  void set(int lane, const Kinematics& now, const FishTraits& fish, const float steering_m_s2[3],
+  void set(int lane, const Kinematics& now, const FishTraits& fish, const NeighbourSums& senses,
            float noise_left_sample, float noise_up_sample);
   Kinematics get(int lane) const;
   void pad(int count);

@@ -34,7 +34,7 @@ inline F8 per_lane(F8 a, Function f) {
 // (a.b) as glm::dot sums a vec3's products: (x + y) + z.
 inline F8 dot3(F8 ax, F8 ay, F8 az, F8 bx, F8 by, F8 bz) { return (ax * bx + ay * by) + az * bz; }
 
-// Eight fish, lanes [0, 8) of the block from `at`. kMotionLanes in motion.h is the lane count.
+// Eight fish: the block's lanes [at, at + 8).
 inline void integrate_pack(MotionBlock& b, int at, float dt_s, float smoothing_s, const Coefficients& c) {
   const F8 zero = splat(0.0f), one = splat(1.0f);
   const F8 dt = splat(dt_s), smoothing = splat(smoothing_s);
@@ -155,8 +155,6 @@ inline void integrate_pack(MotionBlock& b, int at, float dt_s, float smoothing_s
 }
 
 void integrate_impl(MotionBlock* block, int count, float dt, float smoothing, const Coefficients& c) {
-  // Lanes past `count` are copies of the first fish: every lane computes finite numbers.
-  block->pad(count);
   for (int at = 0; at < count; at += 8) integrate_pack(*block, at, dt, smoothing, c);
 }
 

@@ -173,20 +173,33 @@ SchoolExtent School::extent() const {
   return e;
 }
 
-SteeringRequests School::requests_for(int i, const NeighbourSums& senses, const SchoolExtent& school,
-                                     const Surroundings& around) const {
-  const Kinematics& now = state_[i];
-  const FishTraits& fish = traits_[i];
-  const float cruise = c_.cruise_speed * fish.length;
-  const SelfView self{now.position, now.heading, fish.length, cruise, now.speed};
-  SteeringRequests requests = steer(self, senses, school, c_);
-  const FishView view{now.position, now.heading, now.speed, fish.length, cruise};
-  requests.boundary = turn_instead_of_brake(requests.boundary, now.heading);
+void School::steer_block(MotionBlock* block, int count, const int* fish, const SchoolExtent& school,
+                         const Surroundings& around) const {
+  const Kernels& k = kernels();
+  const float centre[3] = {school.centre.x, school.centre.y, school.centre.z};
+  k.steer(block, count, centre, school.radius, c_);
   // Only what the scene has: most schools have no meshes, predators or goal.
-  if (around.obstacles || around.container) requests.boundary += mesh_push(view, around, c_);
-  if (!around.predators.empty()) requests.flee = flee(view, around, c_);
-  if (around.goal_direction != glm::vec3(0.0f)) requests.goal = seek_goal(view, around, c_);
-  return requests;
+  const bool meshes = around.obstacles || around.container;
+  const bool predators = !around.predators.empty();
+  const bool goal = around.goal_direction != glm::vec3(0.0f);
+  if (meshes || predators || goal) {
+    for (int lane = 0; lane < count; ++lane) {
+      const Kinematics& now = state_[fish[lane]];
+      const float length = traits_[fish[lane]].length;
+      const FishView view{now.position, now.heading, now.speed, length, c_.cruise_speed * length};
+      float(*request)[3][MotionBlock::kLanes] = block->request;
+      glm::vec3 push(0.0f), away(0.0f), toward(0.0f);
+      if (meshes) push = mesh_push(view, around, c_);
+      if (predators) away = flee(view, around, c_);
+      if (goal) toward = seek_goal(view, around, c_);
+      for (int a = 0; a < 3; ++a) {
+        if (meshes) request[MotionBlock::kBoundary][a][lane] += push[a];
+        request[MotionBlock::kFlee][a][lane] = away[a];
+        request[MotionBlock::kGoal][a][lane] = toward[a];
+      }
+    }
+  }
+  k.allocate(block, count, c_.max_acceleration);
 }
 
 glm::vec3 School::goal_heading(const glm::vec3& centre, float* reach) const {
@@ -246,13 +259,11 @@ void School::substep(float dt) {
         // of time, or a big school waits on memory (a fifth of a step at 100,000 fish).
         if (s + kPrefetchAhead < end) prefetch_fish(order[s + kPrefetchAhead]);
         const int i = order[s];
-        const FishTraits& fish = traits_[i];
-        const glm::vec3 steering =
-            allocate(requests_for(i, senses_[s], school, surroundings_), c_.max_acceleration * fish.length);
         const NormalPair noise = wander ? random_normal_pair(seed, wander_stream(i), counter) : NormalPair{0.0, 0.0};
-        const float steering_m_s2[3] = {steering.x, steering.y, steering.z};
-        block.set(lane, state_[i], fish, steering_m_s2, float(noise.first), float(noise.second));
+        block.set(lane, state_[i], traits_[i], senses_[s], float(noise.first), float(noise.second));
       }
+      block.pad(n);
+      steer_block(&block, n, &order[s0], school, surroundings_);
       k.integrate(&block, n, dt, smoothing, c_);
       for (int lane = 0; lane < n; ++lane) {
         const int i = order[s0 + lane];
@@ -408,10 +419,25 @@ SteeringBreakdown School::steering() const {
   out.requests.resize(count());
   out.allocated.resize(count());
   const std::vector<int>& order = probe_grid_.order();
-  for (int s = 0; s < count(); ++s) {
-    const int i = order[s];
-    out.requests[i] = requests_for(i, senses[s], school, around);
-    out.allocated[i] = allocate(out.requests[i], c_.max_acceleration * traits_[i].length);
+  MotionBlock block;
+  for (int s0 = 0; s0 < count(); s0 += MotionBlock::kLanes) {
+    const int n = std::min(MotionBlock::kLanes, count() - s0);
+    for (int lane = 0; lane < n; ++lane) {
+      const int i = order[s0 + lane];
+      block.set(lane, state_[i], traits_[i], senses[s0 + lane], 0.0f, 0.0f);
+    }
+    block.pad(n);
+    steer_block(&block, n, &order[s0], school, around);
+    for (int lane = 0; lane < n; ++lane) {
+      const int i = order[s0 + lane];
+      SteeringRequests& r = out.requests[i];
+      glm::vec3* fields[MotionBlock::kRequests] = {&r.boundary, &r.flee, &r.collision, &r.alignment, &r.schooling, &r.goal};
+      for (int q = 0; q < MotionBlock::kRequests; ++q) {
+        for (int a = 0; a < 3; ++a) (*fields[q])[a] = block.request[q][a][lane];
+      }
+      for (int a = 0; a < 3; ++a) out.allocated[i][a] = block.steering[a][lane];
+      r.neighbours = senses[s0 + lane].sensed;
+    }
   }
   return out;
 }

@@ -92,8 +92,10 @@ class School {
  private:
   void spawn();
   bool spawn_site_clear(const glm::vec3& p) const;
-  SteeringRequests requests_for(int fish, const NeighbourSums& senses, const SchoolExtent& school,
-                                const Surroundings& around) const;
+  // The steering of the first `count` fish of `block`, set and padded, fish[lane] their
+  // indices: the school's requests, the scene's, and the allocation (motion_block.h).
+  void steer_block(MotionBlock* block, int count, const int* fish, const SchoolExtent& school,
+                   const Surroundings& around) const;
   void substep(float dt);
   void prefetch_fish(int fish) const;
   // A fresh grid and snapshot of the positions now, for queries from outside the step.

@@ -31,6 +31,13 @@ struct Kernels {
   void (*wave_angles)(const float* phase, const float* scale, const float* bend, int count,
                       const float* amplitude, const float* cos_delay, const float* sin_delay,
                       const float* arc, float* out_angles);
+  /// The school's steering requests of the first `count` fish of `block` (motion_block.h): the
+  /// boundary, collision, alignment and schooling requests; flee and goal set to zero (the
+  /// scene's requests are the caller's). `centre` (m) and `radius` (m) are the school's.
+  void (*steer)(MotionBlock* block, int count, const float centre[3], float radius, const Coefficients& c);
+  /// Reynolds' prioritised allocation of the requests of the first `count` fish of `block`
+  /// within max_acceleration (L/s^2) times each fish's length, into block->steering.
+  void (*allocate)(MotionBlock* block, int count, float max_acceleration);
   /// Advances the first `count` fish of `block` by one substep of dt (s) (motion.h);
   /// `smoothing` is 1 - exp(-dt / turn_smoothing).
   void (*integrate)(MotionBlock* block, int count, float dt, float smoothing, const Coefficients& c);

@@ -45,7 +45,7 @@ struct Snapshot {
   void resize(int n);
 };
 
-/// The steering requests of one fish (m/s^2); allocate() takes them in the order boundary,
+/// The steering requests of one fish (m/s^2); the allocation takes them in the order boundary,
 /// flee, collision, alignment, schooling, goal.
 struct SteeringRequests {
   glm::vec3 collision{0.0f};
@@ -55,15 +55,6 @@ struct SteeringRequests {
   glm::vec3 schooling{0.0f};
   glm::vec3 goal{0.0f};       // weakest: it never breaks the school apart (surroundings.h)
   int neighbours = 0;  // fish within perception range, all directions
-};
-
-/// The fish being steered.
-struct SelfView {
-  glm::vec3 position;  // m
-  glm::vec3 heading;   // unit
-  float length;        // m
-  float cruise_speed;  // m/s
-  float speed;         // m/s, now
 };
 
 /// Where the school is: its centroid and the radius it would fill at its optimal spacing (m).
@@ -77,15 +68,5 @@ struct SchoolExtent {
 /// fish's Verlet list if `lists` has some (neighbour_lists.h), else from the grid.
 void sense_neighbours(const Snapshot& snapshot, const UniformGrid& grid, const Coefficients& c, int begin, int end,
                       NeighbourSums* out, const NeighbourListView& lists = NeighbourListView());
-
-/// What `self` asks for, given what it senses of its neighbours.
-SteeringRequests steer(const SelfView& self, const NeighbourSums& senses, const SchoolExtent& school,
-                       const Coefficients& c);
-
-/// Reynolds' prioritised allocation of the requests within `budget` (m/s^2).
-glm::vec3 allocate(const SteeringRequests& requests, float budget);
-
-/// Push back from the box or sphere container's walls (m/s^2) for a fish of the given length (m).
-glm::vec3 boundary_push(const glm::vec3& position, float length, const Coefficients& c);
 
 }  // namespace shoal

@@ -90,16 +90,6 @@ glm::vec3 push_from(const TriangleMesh& mesh, const FishView& fish, const Coeffi
 
 }  // namespace
 
-glm::vec3 turn_instead_of_brake(const glm::vec3& push, const glm::vec3& heading) {
-  const float against = -glm::dot(push, heading);
-  if (!(against > 0.0f)) return push;
-  glm::vec3 across = push + against * heading;  // the push without its along-heading part
-  const float n = glm::length(across);
-  // Head-on: turn left (any side will do, but always the same one, for determinism).
-  across = n > 1e-6f * against ? across / n : glm::normalize(left_of(heading) + glm::vec3(0.0f, 0.0f, 1e-3f));
-  return push + against * across;
-}
-
 glm::vec3 mesh_push(const FishView& fish, const Surroundings& s, const Coefficients& c) {
   glm::vec3 push(0.0f);
   if (s.obstacles) push += push_from(*s.obstacles, fish, c);

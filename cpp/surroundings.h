@@ -101,8 +101,4 @@ float next_threat(float threat, bool sensed, float dt, const Coefficients& c);
 void constrain_move(const glm::vec3& step_start, const glm::vec3& from, glm::vec3* to, glm::vec3* heading,
                     float length, const Surroundings& s, const Coefficients& c);
 
-/// Turns the part of `push` that opposes `heading` into a push across it, toward the side the
-/// push leans to: a push straight against the heading would only brake a fish, never turn it.
-glm::vec3 turn_instead_of_brake(const glm::vec3& push, const glm::vec3& heading);
-
 }  // namespace shoal
