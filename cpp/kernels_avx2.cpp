@@ -15,6 +15,6 @@ namespace shoal {
 
 extern const Kernels kKernelsAvx2 = {kSimdPathName, &sense_neighbours_impl, &list_neighbours_impl,
                                      &wave_angles_impl, &steer_impl, &allocate_impl,
-                                     &integrate_impl};
+                                     &integrate_impl, &elementary_impl};
 
 }  // namespace shoal

@@ -11,6 +11,6 @@ namespace shoal {
 
 extern const Kernels kKernelsBaseline = {kSimdPathName, &sense_neighbours_impl, &list_neighbours_impl,
                                          &wave_angles_impl, &steer_impl, &allocate_impl,
-                                     &integrate_impl};
+                                     &integrate_impl, &elementary_impl};
 
 }  // namespace shoal

@@ -28,7 +28,7 @@ float tail_beat_frequency(float speed, const FishTraits& fish, const Coefficient
 }
 
 void MotionBlock::set(int lane, const Kinematics& now, const FishTraits& fish, const NeighbourSums& senses,
-                      float noise_left_sample, float noise_up_sample) {
+                      float noise_u1_sample, float noise_u2_sample) {
   for (int a = 0; a < 3; ++a) {
     position[a][lane] = now.position[a];
     heading[a][lane] = now.heading[a];
@@ -46,8 +46,8 @@ void MotionBlock::set(int lane, const Kinematics& now, const FishTraits& fish, c
   nearest_distance2[lane] = senses.nearest_distance2;
   visible[lane] = float(senses.visible);
   sensed[lane] = float(senses.sensed);
-  noise_left[lane] = noise_left_sample;
-  noise_up[lane] = noise_up_sample;
+  noise_u1[lane] = noise_u1_sample;
+  noise_u2[lane] = noise_u2_sample;
 }
 
 Kinematics MotionBlock::get(int lane) const {
@@ -70,7 +70,7 @@ void MotionBlock::pad(int count) {
                        &nearest_offset[0][0], &nearest_offset[1][0], &nearest_offset[2][0], nearest_distance2,
                        &personal_space[0][0], &personal_space[1][0], &personal_space[2][0], &heading_sum[0][0],
                        &heading_sum[1][0], &heading_sum[2][0], &spring_sum[0][0], &spring_sum[1][0],
-                       &spring_sum[2][0], visible, sensed, noise_left, noise_up}) {
+                       &spring_sum[2][0], visible, sensed, noise_u1, noise_u2}) {
     for (int lane = count; lane < end; ++lane) field[lane] = field[0];
   }
 }

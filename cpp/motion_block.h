@@ -45,12 +45,13 @@ struct MotionBlock {
   enum Request { kBoundary, kFlee, kCollision, kAlignment, kSchooling, kGoal, kRequests };
   alignas(32) float request[kRequests][3][kLanes];
   alignas(32) float steering[3][kLanes];
-  // Heading noise: two standard normal numbers.
-  alignas(32) float noise_left[kLanes];
-  alignas(32) float noise_up[kLanes];
+  // Heading noise: two uniform numbers, u1 in (0, 1] and u2 in [0, 1) (random.h), that the
+  // locomotion kernel turns into two standard normal ones.
+  alignas(32) float noise_u1[kLanes];
+  alignas(32) float noise_u2[kLanes];
 
   void set(int lane, const Kinematics& now, const FishTraits& fish, const NeighbourSums& senses,
-           float noise_left_sample, float noise_up_sample);
+           float noise_u1_sample, float noise_u2_sample);
   Kinematics get(int lane) const;
   void pad(int count);
 };

@@ -3,15 +3,15 @@
 // Internal linkage throughout.
 //
 // Every lane does the IEEE operations the one-fish formulas below spell out, in their order,
-// with both sides of each choice computed and one selected. The transcendental functions (the
-// sine and cosine of the turn, the atan2 of the yaw) are the C library's, called lane by lane:
-// the same calls on either path, so a school steps to the same bits on both.
+// with both sides of each choice computed and one selected; the elementary functions are
+// simd_math_impl.h's, float operations only: a school steps to the same bits on either path.
 #pragma once
 
 #include <cmath>
 
 #include "coefficients.h"
 #include "motion_block.h"
+#include "simd_math_impl.h"
 
 namespace shoal {
 namespace {
@@ -20,15 +20,6 @@ namespace {
 inline F8 floor_pack(F8 x) {
   const F8 t = truncate(x);
   return t - select(x < t, splat(1.0f), splat(0.0f));
-}
-
-// f(lane) for each of the eight lanes, through memory: the same call as a scalar loop makes.
-template <class Function>
-inline F8 per_lane(F8 a, Function f) {
-  alignas(32) float v[8];
-  store(v, a);
-  for (float& x : v) x = f(x);
-  return load(v);
 }
 
 // (a.b) as glm::dot sums a vec3's products: (x + y) + z.
@@ -88,7 +79,12 @@ inline void integrate_pack(MotionBlock& b, int at, float dt_s, float smoothing_s
   lat_x = select(braking, lat_x + round_push * left_x, lat_x);
   lat_y = select(braking, lat_y + round_push * left_y, lat_y);
   lat_z = select(braking, lat_z + round_push * left_z, lat_z);
-  const F8 noise_left = load(b.noise_left + at), noise_up = load(b.noise_up + at) / splat(3.0f);
+  // Two standard normal numbers from two uniform ones (Box-Muller): r cos(2 pi u2) and
+  // r sin(2 pi u2), r = sqrt(-2 ln u1).
+  const F8 r = sqrt(splat(-2.0f) * log_pack(load(b.noise_u1 + at)));
+  F8 sin_noise, cos_noise;
+  sin_cos(splat(kTwoPi) * load(b.noise_u2 + at), &sin_noise, &cos_noise);
+  const F8 noise_left = r * cos_noise, noise_up = (r * sin_noise) / splat(3.0f);
   const F8 nx = lat_x + drift * (noise_left * left_x + noise_up * up_x);
   const F8 ny = lat_y + drift * (noise_left * left_y + noise_up * up_y);
   const F8 nz = lat_z + drift * (noise_left * left_z + noise_up * up_z);
@@ -98,8 +94,8 @@ inline void integrate_pack(MotionBlock& b, int at, float dt_s, float smoothing_s
   const F8 max_rate = min(splat(c.max_turn_rate), turning_speed / (splat(c.min_turn_radius) * l));
   const F8 turn = min(normal_magnitude / turning_speed, max_rate) * dt;
   const M8 turns = (normal_magnitude > zero) & (turn > zero);
-  const F8 cos_turn = per_lane(turn, [](float x) { return std::cos(x); });
-  const F8 sin_turn = per_lane(turn, [](float x) { return std::sin(x); });
+  F8 sin_turn, cos_turn;
+  sin_cos(turn, &sin_turn, &cos_turn);
   F8 tx = select(turns, cos_turn * hx + sin_turn * (nx / normal_magnitude), hx);
   F8 ty = select(turns, cos_turn * hy + sin_turn * (ny / normal_magnitude), hy);
   F8 tz = select(turns, cos_turn * hz + sin_turn * (nz / normal_magnitude), hz);
@@ -127,11 +123,7 @@ inline void integrate_pack(MotionBlock& b, int at, float dt_s, float smoothing_s
   // signed turn about the vertical, positive to the left, over dt.
   const F8 cross_z = hx * ty - hy * tx;
   const F8 dot_h = hx * tx + hy * ty;
-  alignas(32) float yaw[8], cz[8], dh[8];
-  store(cz, cross_z);
-  store(dh, dot_h);
-  for (int k = 0; k < 8; ++k) yaw[k] = std::atan2(cz[k], dh[k]);
-  const F8 yaw_rate = load(yaw) / dt;
+  const F8 yaw_rate = atan2_pack(cross_z, dot_h) / dt;
   const F8 now_yaw_rate = load(b.yaw_rate + at);
   store(b.yaw_rate + at, now_yaw_rate + smoothing * (yaw_rate - now_yaw_rate));
 

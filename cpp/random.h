@@ -49,6 +49,18 @@ inline NormalPair random_normal_pair(std::uint64_t seed, std::uint64_t stream, s
   return {r * std::cos(6.283185307179586 * u2), r * std::sin(6.283185307179586 * u2)};
 }
 
+/// Two uniform floats of 24 bits from two consecutive counters (counter and counter + 1), for
+/// Box-Muller in float: u1 in (0, 1], whose logarithm is finite, and u2 in [0, 1). Exact: a
+/// 24-bit integer times 2^-24, and one minus it.
+struct UniformPair {
+  float u1, u2;
+};
+inline UniformPair random_box_muller_uniforms(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter) {
+  const std::uint64_t key = stream_key(seed, stream);
+  const auto bits24 = [key](std::uint64_t k) { return float(mix64(key ^ (k * 0x8cb92ba72f3d8dd7ULL)) >> 40); };
+  return {1.0f - bits24(counter) * 0x1.0p-24f, bits24(counter + 1) * 0x1.0p-24f};
+}
+
 /// One standard normal: the first of the pair.
 inline double random_normal(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter) {
   return random_normal_pair(seed, stream, counter).first;

@@ -259,8 +259,9 @@ void School::substep(float dt) {
         // of time, or a big school waits on memory (a fifth of a step at 100,000 fish).
         if (s + kPrefetchAhead < end) prefetch_fish(order[s + kPrefetchAhead]);
         const int i = order[s];
-        const NormalPair noise = wander ? random_normal_pair(seed, wander_stream(i), counter) : NormalPair{0.0, 0.0};
-        block.set(lane, state_[i], traits_[i], senses_[s], float(noise.first), float(noise.second));
+        // Without wander, u1 = 1: no noise (r = 0).
+        const UniformPair u = wander ? random_box_muller_uniforms(seed, wander_stream(i), counter) : UniformPair{1.0f, 0.0f};
+        block.set(lane, state_[i], traits_[i], senses_[s], u.u1, u.u2);
       }
       block.pad(n);
       steer_block(&block, n, &order[s0], school, surroundings_);
@@ -424,7 +425,7 @@ SteeringBreakdown School::steering() const {
     const int n = std::min(MotionBlock::kLanes, count() - s0);
     for (int lane = 0; lane < n; ++lane) {
       const int i = order[s0 + lane];
-      block.set(lane, state_[i], traits_[i], senses[s0 + lane], 0.0f, 0.0f);
+      block.set(lane, state_[i], traits_[i], senses[s0 + lane], 1.0f, 0.0f);
     }
     block.pad(n);
     steer_block(&block, n, &order[s0], school, around);

@@ -40,6 +40,13 @@ inline F8 sqrt(F8 a) { return {_mm256_sqrt_ps(a.v)}; }
 inline F8 truncate(F8 a) {  // toward zero, for |a| < 2^31
   return {_mm256_cvtepi32_ps(_mm256_cvttps_epi32(a.v))};
 }
+// frexp for positive normal a: the mantissa in [0.5, 1), and the exponent, as a float.
+inline F8 split_exponent(F8 a, F8* exponent) {
+  const __m256i bits_of_a = _mm256_castps_si256(a.v);
+  *exponent = {_mm256_cvtepi32_ps(_mm256_sub_epi32(_mm256_srli_epi32(bits_of_a, 23), _mm256_set1_epi32(126)))};
+  return {_mm256_castsi256_ps(
+      _mm256_or_si256(_mm256_and_si256(bits_of_a, _mm256_set1_epi32(0x807fffff)), _mm256_set1_epi32(0x3f000000)))};
+}
 // std::min / std::max semantics: min(a, b) = b < a ? b : a, max(a, b) = a < b ? b : a.
 inline F8 min(F8 a, F8 b) { return {_mm256_min_ps(b.v, a.v)}; }
 inline F8 max(F8 a, F8 b) { return {_mm256_max_ps(b.v, a.v)}; }

@@ -40,6 +40,16 @@ inline F8 sqrt(F8 a) { return {_mm_sqrt_ps(a.lo), _mm_sqrt_ps(a.hi)}; }
 inline F8 truncate(F8 a) {  // toward zero, for |a| < 2^31
   return {_mm_cvtepi32_ps(_mm_cvttps_epi32(a.lo)), _mm_cvtepi32_ps(_mm_cvttps_epi32(a.hi))};
 }
+// frexp for positive normal a: the mantissa in [0.5, 1), and the exponent, as a float.
+inline F8 split_exponent(F8 a, F8* exponent) {
+  const __m128i mantissa_bits = _mm_set1_epi32(0x807fffff), half = _mm_set1_epi32(0x3f000000);
+  const __m128i lo = _mm_castps_si128(a.lo), hi = _mm_castps_si128(a.hi);
+  const __m128i bias = _mm_set1_epi32(126);
+  *exponent = {_mm_cvtepi32_ps(_mm_sub_epi32(_mm_srli_epi32(lo, 23), bias)),
+               _mm_cvtepi32_ps(_mm_sub_epi32(_mm_srli_epi32(hi, 23), bias))};
+  return {_mm_castsi128_ps(_mm_or_si128(_mm_and_si128(lo, mantissa_bits), half)),
+          _mm_castsi128_ps(_mm_or_si128(_mm_and_si128(hi, mantissa_bits), half))};
+}
 // std::min / std::max semantics: min(a, b) = b < a ? b : a, max(a, b) = a < b ? b : a.
 inline F8 min(F8 a, F8 b) { return {_mm_min_ps(b.lo, a.lo), _mm_min_ps(b.hi, a.hi)}; }
 inline F8 max(F8 a, F8 b) { return {_mm_max_ps(b.lo, a.lo), _mm_max_ps(b.hi, a.hi)}; }

@@ -41,6 +41,9 @@ struct Kernels {
   /// Advances the first `count` fish of `block` by one substep of dt (s) (motion.h);
   /// `smoothing` is 1 - exp(-dt / turn_smoothing).
   void (*integrate)(MotionBlock* block, int count, float dt, float smoothing, const Coefficients& c);
+  /// For the tests of the kernels' elementary functions (simd_math_impl.h): function 0 sin,
+  /// 1 cos, 2 ln of x[0, count); 3 atan2(y, x); into out.
+  void (*elementary)(int function, const float* x, const float* y, int count, float* out);
 };
 
 extern const Kernels kKernelsBaseline;

@@ -8,6 +8,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -20,6 +21,7 @@
 #include "triangle_mesh.h"
 
 #include <memory>
+#include <optional>
 #include <type_traits>
 
 namespace py = pybind11;
@@ -556,6 +558,22 @@ PYBIND11_MODULE(_core, m) {
   m.def("set_simd_path", [](const std::string& name) { shoal::set_simd_path(name); }, py::arg("name"),
         "Runs the kernels on 'baseline', 'avx2' or 'auto' (the best this CPU runs; the default unless "
         "the environment variable SHOAL_SIMD says otherwise). ValueError for a path the CPU cannot run.");
+  m.def(
+      "_elementary",
+      [](const std::string& name, py::array_t<float, py::array::c_style | py::array::forcecast> x,
+         std::optional<py::array_t<float, py::array::c_style | py::array::forcecast>> y) {
+        const std::vector<std::string> names = {"sin", "cos", "log", "atan2"};
+        const auto found = std::find(names.begin(), names.end(), name);
+        if (found == names.end()) throw std::invalid_argument("no elementary function '" + name + "'");
+        const int function = int(found - names.begin());
+        if ((function == 3) != y.has_value()) throw std::invalid_argument("atan2 takes y and x; the others x alone");
+        if (y && y->size() != x.size()) throw std::invalid_argument("y and x must have the same size");
+        py::array_t<float> out(x.size());
+        shoal::kernels().elementary(function, x.data(), y ? y->data() : nullptr, int(x.size()), out.mutable_data());
+        return out;
+      },
+      py::arg("name"), py::arg("x"), py::arg("y") = py::none(),
+      "Testing only: the kernels' sin, cos, log or atan2(y, x) on the current SIMD path, float32.");
   m.def("_set_contact_early_outs", [](bool on) { shoal::set_contact_early_outs(on); }, py::arg("enabled"),
         "Testing only: False makes the personal-space test skip its exact early-outs.");
   const std::string simd_problem = shoal::simd_environment_problem();

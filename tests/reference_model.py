@@ -41,6 +41,14 @@ def random_normal_pair(seed: int, stream: int, counter: int) -> tuple:
     return r * np.cos(TWO_PI * u2), r * np.sin(TWO_PI * u2)
 
 
+def random_box_muller_normals(seed: int, stream: int, counter: int) -> tuple:
+    """The heading noise: Box-Muller from two 24-bit uniforms (random_box_muller_uniforms)."""
+    u1 = 1.0 - (random_bits(seed, stream, counter) >> 40) * 2.0**-24
+    u2 = (random_bits(seed, stream, counter + 1) >> 40) * 2.0**-24
+    r = np.sqrt(-2.0 * np.log(u1))
+    return r * np.cos(TWO_PI * u2), r * np.sin(TWO_PI * u2)
+
+
 def random_normal(seed: int, stream: int, counter: int) -> float:
     return random_normal_pair(seed, stream, counter)[0]
 
@@ -269,7 +277,7 @@ def integrate(x, heading, speed, phase, yaw_rate, lengths, sw, steering, noise, 
 
 
 def wander_noise(seed, count, substep):
-    return np.array([random_normal_pair(seed, 8 * i + 1, 4 * substep) for i in range(count)])
+    return np.array([random_box_muller_normals(seed, 8 * i + 1, 4 * substep) for i in range(count)])
 
 
 def step(x, heading, speed, phase, yaw_rate, lengths, sw, p, dt, substep, turning_round=None):

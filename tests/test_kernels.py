@@ -137,3 +137,59 @@ def test_grid_finds_neighbours_of_schools_far_apart():
         d2 = ((points - points[i]) ** 2).sum(axis=1)
         want = sorted(j for j in np.flatnonzero(d2 <= np.float32(radius) ** 2) if j != i)
         assert school.neighbours(i, radius) == want
+
+
+# --- the kernels' elementary functions (cpp/simd_math_impl.h) -------------------------------
+
+def ulps(got, want):
+    """|got - want| in units of the float32 spacing at want."""
+    want32 = want.astype(np.float32)
+    return np.abs(got.astype(np.float64) - want) / np.spacing(np.abs(want32)).astype(np.float64)
+
+
+ELEMENTARY_INPUTS = {
+    # The turn of a substep, a tail-beat phase, a wave's angle: |x| well inside Cephes' range.
+    "sin": np.concatenate([np.linspace(-20, 20, 40001), np.linspace(-1e-3, 1e-3, 2001)]),
+    "cos": np.linspace(-20, 20, 40001),
+    # Box-Muller's u1 in (0, 1], 24 bits; and a wider range of normal floats.
+    "log": np.concatenate([np.arange(1, 2**24 + 1, 997) * 2.0**-24, np.geomspace(1e-37, 1e37, 20001)]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(ELEMENTARY_INPUTS))
+def test_sin_cos_and_log_are_within_two_ulp_on_every_path(name, restore_path):
+    x = ELEMENTARY_INPUTS[name].astype(np.float32)
+    want = getattr(np, name)(x.astype(np.float64))
+    results = []
+    for path in core.simd_paths():
+        core.set_simd_path(path)
+        got = core._elementary(name, x)
+        results.append(got)
+        # Where the result is near zero (sin at multiples of pi, log near 1) an ulp of the
+        # result is tiny: there the error is held to an ulp of the argument instead.
+        tolerance = np.maximum(2.0, np.spacing(np.abs(x)).astype(np.float64) / np.spacing(np.abs(want.astype(np.float32))))
+        assert np.all(ulps(got, want) <= tolerance), (path, x[np.argmax(ulps(got, want) - tolerance)])
+    assert all(np.array_equal(r, results[0]) for r in results)
+
+
+def test_atan2_is_within_three_ulp_in_every_quadrant_and_on_the_axes(restore_path):
+    rng = np.random.default_rng(5)
+    angle = rng.uniform(-np.pi, np.pi, 50000)
+    radius = np.exp(rng.uniform(-20, 20, 50000))
+    y = np.concatenate([radius * np.sin(angle), [0, 0, 1, -1, 0, 1, -1, 1e-30, -1e-30]]).astype(np.float32)
+    x = np.concatenate([radius * np.cos(angle), [1, -1, 0, 0, 0, -1, -1, -1, -1]]).astype(np.float32)
+    want = np.arctan2(y.astype(np.float64), x.astype(np.float64))
+    results = []
+    for path in core.simd_paths():
+        core.set_simd_path(path)
+        got = core._elementary("atan2", x, y)
+        results.append(got)
+        assert np.all(ulps(got, want) <= 3.0), (path, ulps(got, want).max())
+    assert all(np.array_equal(r, results[0]) for r in results)
+
+
+def test_elementary_bad_input():
+    with pytest.raises(ValueError, match="no elementary function 'exp'"):
+        core._elementary("exp", np.ones(3))
+    with pytest.raises(ValueError, match="atan2 takes y and x"):
+        core._elementary("atan2", np.ones(3))
