@@ -22,6 +22,7 @@ add_library(shoal_core STATIC
   cpp/kernels_avx2.cpp
   cpp/kernels_baseline.cpp
   cpp/motion.cpp
+  cpp/navigation_field.cpp
   cpp/neighbour_lists.cpp
   cpp/params.cpp
   cpp/school.cpp

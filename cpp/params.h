@@ -128,6 +128,8 @@ enum class BoundaryShape : int { kNone = 0, kBox = 1, kSphere = 2 };
     "weak turn toward the goal (below schooling in priority)")                                   \
   X(goal_lookahead, REAL, 4.0, 0.0, 1000.0, "L", "how far ahead along a goal path the school aims") \
   X(goal_radius, REAL, 3.0, 0.0, 1000.0, "L", "the school has arrived within this distance")      \
+  X(nav_cell_size, REAL, 1.0, 0.1, 100.0, "L",                                                   \
+    "cell of the goal's navigation field round obstacles (finer: sees narrower gaps, costs more)") \
   X(max_substep, REAL, 0.01, 1e-4, 0.1, "s", "longest integration step; longer steps are split")
 
 struct SchoolParams {

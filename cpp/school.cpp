@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -173,28 +174,87 @@ SchoolExtent School::extent() const {
   return e;
 }
 
+SchoolExtent School::centring_view(const glm::vec3& position, int visible, const SchoolExtent& school,
+                                   const Surroundings& around) {
+  // The centring force g pulls toward the centroid in a straight line; a school split by an
+  // obstacle has its centroid in or behind the obstacle, and g then holds each part against
+  // the wall between them (measured: in the U cove, half a school pinned to the cove's inside
+  // wall by its pull toward the other half outside). A fish that cannot see the centroid past
+  // an obstacle is let go by g, as if it were inside the slack radius; the schooling springs
+  // toward the neighbours it sees still hold it to them. A fish that sees none keeps g: it is
+  // lost, and g is what brings it back (along the wall, by collide and slide); without it a
+  // straggler left behind the cove when the school had arrived swam off for good. One ray, and
+  // only for a fish that g pulls at all (outside the slack radius) in a school among obstacles.
+  if (!around.obstacles || visible == 0) return school;
+  const glm::vec3 inward = school.centre - position;
+  if (!(glm::dot(inward, inward) > school.radius * school.radius)) return school;
+  float t = 0.0f;
+  glm::vec3 normal;
+  if (!around.obstacles->first_hit(position, school.centre, &t, &normal)) return school;
+  SchoolExtent unseen = school;
+  unseen.radius = std::numeric_limits<float>::infinity();
+  return unseen;
+}
+
 SteeringRequests School::requests_for(int i, const NeighbourSums& senses, const SchoolExtent& school,
                                      const Surroundings& around) const {
   const Kinematics& now = state_[i];
   const FishTraits& fish = traits_[i];
   const float cruise = c_.cruise_speed * fish.length;
   const SelfView self{now.position, now.heading, fish.length, cruise, now.speed};
-  SteeringRequests requests = steer(self, senses, school, c_);
+  SteeringRequests requests = steer(self, senses, centring_view(now.position, senses.visible, school, around), c_);
   const FishView view{now.position, now.heading, now.speed, fish.length, cruise};
   requests.boundary = turn_instead_of_brake(requests.boundary, now.heading);
   // Only what the scene has: most schools have no meshes, predators or goal.
-  if (around.obstacles || around.container) requests.boundary += mesh_push(view, around, c_);
+  const bool seeking = around.goal_direction != glm::vec3(0.0f);
+  const GoalWay way = seeking ? goal_way(view, around) : GoalWay{};
+  if (around.obstacles || around.container) {
+    requests.boundary += mesh_push(view, around, c_, way.routed ? way.way : glm::vec3(0.0f));
+  }
   if (!around.predators.empty()) requests.flee = flee(view, around, c_);
-  if (around.goal_direction != glm::vec3(0.0f)) requests.goal = seek_goal(view, around, c_);
+  if (seeking) requests.goal = seek_goal(view, way.way, c_);
   return requests;
 }
 
-glm::vec3 School::goal_heading(const glm::vec3& centre, float* reach) const {
-  glm::vec3 target(0.0f);
-  const glm::vec3 direction = goal_direction(goal_, centre, mean_length_, c_, &target);
+glm::vec3 School::goal_heading(const glm::vec3& centre, float* reach, glm::vec3* target) const {
+  *target = glm::vec3(0.0f);
+  const glm::vec3 direction = goal_direction(goal_, centre, mean_length_, c_, target);
   // Fish look for obstacles as far as the target, and at least goal_lookahead.
-  *reach = std::max(glm::length(target - centre), c_.goal_lookahead * mean_length_);
+  *reach = std::max(glm::length(*target - centre), c_.goal_lookahead * mean_length_);
   return direction;
+}
+
+void School::lay_out_field(const glm::vec3& target) const {
+  // Over the meshes, the target and every fish, and a margin of four cells past the clearance,
+  // so that the way round the outside of an obstacle is in the lattice.
+  const float cell = float(params_.nav_cell_size) * mean_length_;
+  glm::vec3 lo = target, hi = target;
+  for (const TriangleMesh* mesh : {surroundings_.obstacles.get(), surroundings_.container.get()}) {
+    if (mesh == nullptr || mesh->empty()) continue;
+    lo = glm::min(lo, mesh->bounds_min());
+    hi = glm::max(hi, mesh->bounds_max());
+  }
+  for (const Kinematics& k : state_) {
+    lo = glm::min(lo, k.position);
+    hi = glm::max(hi, k.position);
+  }
+  const float margin = 5.0f * cell;
+  field_.lay_out(lo - margin, hi + margin, cell, surroundings_.obstacles, surroundings_.container);
+  field_stale_ = false;
+  field_swept_ = false;
+}
+
+const NavigationField* School::navigation_for(const glm::vec3& target, const glm::vec3& centre) const {
+  if (!surroundings_.obstacles && !surroundings_.container) return nullptr;
+  if (field_stale_ || !field_.covers(target) || !field_.covers(centre)) lay_out_field(target);
+  // The target moves along a path goal: a new sweep only once it has moved a cell, which is as
+  // far as the field can tell two targets apart.
+  if (!field_swept_ || glm::length(target - field_.target()) > field_.cell_size()) {
+    field_.sweep(target, float(params_.max_pitch));
+    field_swept_ = true;
+    ++field_rebuilds_;
+  }
+  return field_.swept() ? &field_ : nullptr;
 }
 
 void School::prefetch_fish(int i) const {
@@ -228,7 +288,10 @@ void School::substep(float dt) {
   lists_.update(state_, traits_, max_length_, kListSkin * max_length_, c_, *pool_);
   senses_.resize(count());
   const SchoolExtent school = extent();
-  surroundings_.goal_direction = goal_heading(school.centre, &surroundings_.goal_reach);
+  glm::vec3 target;
+  surroundings_.goal_direction = goal_heading(school.centre, &surroundings_.goal_reach, &target);
+  const bool seeking = surroundings_.goal_direction != glm::vec3(0.0f);
+  surroundings_.field = seeking ? navigation_for(target, school.centre) : nullptr;
   const float smoothing = c_.turn_smoothing > 0.0f ? 1.0f - std::exp(-dt / c_.turn_smoothing) : 1.0f;
   const std::uint64_t seed = params_.seed;
   const std::uint64_t counter = 4 * substep_;
@@ -392,7 +455,9 @@ SteeringBreakdown School::steering() const {
   sense_neighbours(probe_snapshot_, probe_grid_, c_, 0, count(), senses.data());
   const SchoolExtent school = extent();
   Surroundings around = surroundings_;
-  around.goal_direction = goal_heading(school.centre, &around.goal_reach);
+  glm::vec3 target;
+  around.goal_direction = goal_heading(school.centre, &around.goal_reach, &target);
+  around.field = around.goal_direction != glm::vec3(0.0f) ? navigation_for(target, school.centre) : nullptr;
   SteeringBreakdown out;
   out.requests.resize(count());
   out.allocated.resize(count());

@@ -68,8 +68,14 @@ class School {
   void set_phases(const float* phases_rad);
 
   /// Obstacles the fish stay outside of, and a closed mesh they stay inside (null: none).
-  void set_obstacles(std::shared_ptr<const TriangleMesh> mesh) { surroundings_.obstacles = std::move(mesh); }
-  void set_container(std::shared_ptr<const TriangleMesh> mesh) { surroundings_.container = std::move(mesh); }
+  void set_obstacles(std::shared_ptr<const TriangleMesh> mesh) {
+    surroundings_.obstacles = std::move(mesh);
+    field_stale_ = true;
+  }
+  void set_container(std::shared_ptr<const TriangleMesh> mesh) {
+    surroundings_.container = std::move(mesh);
+    field_stale_ = true;
+  }
   /// The predators now; between calls each moves on at its velocity.
   void set_predators(std::vector<Predator> predators) { surroundings_.predators = std::move(predators); }
   /// The school's target point or path (no points: none).
@@ -83,6 +89,13 @@ class School {
   /// positions, sorted ascending.
   std::vector<int> neighbours(int i, double radius_m) const;
 
+  /// How many times the goal's navigation field has been swept (navigation_field.h): once when
+  /// first needed, again whenever the target has moved more than a cell since the last sweep or
+  /// the lattice was laid out anew. 0 for a school without meshes or without a goal.
+  std::uint64_t navigation_field_rebuilds() const { return field_rebuilds_; }
+  /// The goal's navigation field as it stands (laid_out() false if none).
+  const NavigationField& navigation_field() const { return field_; }
+
   /// How many times the step has rebuilt its grid and neighbour lists (neighbour_lists.h).
   std::uint64_t neighbour_list_rebuilds() const { return lists_.rebuilds(); }
 
@@ -94,13 +107,22 @@ class School {
   bool spawn_site_clear(const glm::vec3& p) const;
   SteeringRequests requests_for(int fish, const NeighbourSums& senses, const SchoolExtent& school,
                                 const Surroundings& around) const;
+  // The school as the centring force of a fish at `position`, which sees `visible` neighbours,
+  // sees it: unchanged, unless an obstacle hides the centroid from a fish with neighbours.
+  static SchoolExtent centring_view(const glm::vec3& position, int visible, const SchoolExtent& school,
+                                    const Surroundings& around);
   void substep(float dt);
   void prefetch_fish(int fish) const;
   // A fresh grid and snapshot of the positions now, for queries from outside the step.
   void build_probe(float cell_size) const;
   SchoolExtent extent() const;
   // The goal's direction from the school's centre, and how far ahead fish look along it (m).
-  glm::vec3 goal_heading(const glm::vec3& centre, float* reach_m) const;
+  glm::vec3 goal_heading(const glm::vec3& centre, float* reach_m, glm::vec3* target_m) const;
+  // The navigation field for a goal at `target` (m) from a school centred at `centre` (m): laid
+  // out anew if the meshes changed or either point left the lattice, swept anew if the target
+  // moved more than a cell. Null if the school has no meshes.
+  const NavigationField* navigation_for(const glm::vec3& target, const glm::vec3& centre) const;
+  void lay_out_field(const glm::vec3& target) const;
 
   SchoolParams params_;
   Coefficients c_;      // what the school steers by now: calm_ under the threat level
@@ -121,6 +143,12 @@ class School {
   mutable Snapshot probe_snapshot_;
   Surroundings surroundings_;
   Goal goal_;
+  // The goal's navigation field: a cache of the meshes, the goal and the school, refreshed in
+  // the serial part of a substep (and by steering()), read by every fish.
+  mutable NavigationField field_;
+  mutable bool field_stale_ = true;   // the meshes changed: lay the lattice out again
+  mutable bool field_swept_ = false;  // a sweep since the last lay-out (successful or not)
+  mutable std::uint64_t field_rebuilds_ = 0;
   std::unique_ptr<ThreadPool> pool_;
 };
 

@@ -59,8 +59,21 @@ glm::vec3 clearest_side(const TriangleMesh& mesh, const FishView& fish, float re
   return sides[best];
 }
 
+// Which way to turn from a surface: toward the fish's route round it where it has one (down
+// the navigation field, `route` non-zero) and the route leads off the heading by more than 15
+// degrees; else toward the clearest side. The route knows which way out of a cove leads on to
+// the goal, the whiskers only which edge is nearest: in the U cove a school turned by its
+// whiskers milled in the cup for half a minute (the goal, weakest of the requests, gets
+// nothing of the budget from a fish the walls press), one turned along its route left it.
+glm::vec3 turn_side(const TriangleMesh& mesh, const FishView& fish, float reach, const glm::vec3& route) {
+  const glm::vec3 across = route - glm::dot(route, fish.heading) * fish.heading;
+  const float n = glm::length(across);
+  if (n > 0.2588190451f) return across / n;  // sin 15 degrees
+  return clearest_side(mesh, fish, reach);
+}
+
 // The spring and look-ahead of one mesh.
-glm::vec3 push_from(const TriangleMesh& mesh, const FishView& fish, const Coefficients& c) {
+glm::vec3 push_from(const TriangleMesh& mesh, const FishView& fish, const Coefficients& c, const glm::vec3& route) {
   const float margin = c.boundary_margin * fish.length;
   glm::vec3 push(0.0f);
   glm::vec3 point, normal;
@@ -76,14 +89,14 @@ glm::vec3 push_from(const TriangleMesh& mesh, const FishView& fish, const Coeffi
     const glm::vec3 spring = (approach * c.boundary_strength * (margin - distance)) * normal;
     push += spring;
     const float against = -glm::dot(spring, fish.heading);
-    if (against > 0.0f) push += against * clearest_side(mesh, fish, reach);
+    if (against > 0.0f) push += against * turn_side(mesh, fish, reach, route);
   }
   // Ahead: Reynolds' steer-to-avoid. A probe along the heading as far as the fish swims in
   // obstacle_lookahead seconds (and at least the margin); if it meets a surface, turn along
   // the surface, harder the nearer the hit, with the spring's strength at the margin.
   float t = 0.0f;
   if (reach > 0.0f && mesh.first_hit(fish.position, fish.position + reach * fish.heading, &t, &normal)) {
-    push += (c.boundary_strength * margin * (1.0f - t)) * clearest_side(mesh, fish, reach);
+    push += (c.boundary_strength * margin * (1.0f - t)) * turn_side(mesh, fish, reach, route);
   }
   return push;
 }
@@ -100,10 +113,10 @@ glm::vec3 turn_instead_of_brake(const glm::vec3& push, const glm::vec3& heading)
   return push + against * across;
 }
 
-glm::vec3 mesh_push(const FishView& fish, const Surroundings& s, const Coefficients& c) {
+glm::vec3 mesh_push(const FishView& fish, const Surroundings& s, const Coefficients& c, const glm::vec3& route) {
   glm::vec3 push(0.0f);
-  if (s.obstacles) push += push_from(*s.obstacles, fish, c);
-  if (s.container) push += push_from(*s.container, fish, c);
+  if (s.obstacles) push += push_from(*s.obstacles, fish, c, route);
+  if (s.container) push += push_from(*s.container, fish, c, route);
   return push;
 }
 
@@ -154,8 +167,16 @@ float next_threat(float threat, bool sensed, float dt, const Coefficients& c) {
   return sensed ? 1.0f : threat * std::exp(-dt / c.threat_memory);
 }
 
-glm::vec3 seek_goal(const FishView& fish, const Surroundings& s, const Coefficients& c) {
-  const glm::vec3 way = detour(s.goal_direction, fish.position, fish.heading, s.goal_reach, s.obstacles.get());
+GoalWay goal_way(const FishView& fish, const Surroundings& s) {
+  if (s.field != nullptr) {
+    if (s.field->clear(fish.position, fish.position + s.goal_reach * s.goal_direction)) return {s.goal_direction, false};
+    const glm::vec3 down = s.field->downhill(fish.position);
+    if (glm::dot(down, down) > 0.0f) return {down, true};
+  }
+  return {detour(s.goal_direction, fish.position, fish.heading, s.goal_reach, s.obstacles.get()), false};
+}
+
+glm::vec3 seek_goal(const FishView& fish, const glm::vec3& way, const Coefficients& c) {
   if (glm::dot(way, way) == 0.0f) return glm::vec3(0.0f);
   return (c.goal_strength * fish.cruise_speed) * (way - fish.heading);
 }

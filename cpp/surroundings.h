@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "coefficients.h"
+#include "navigation_field.h"
 #include "triangle_mesh.h"
 
 namespace shoal {
@@ -37,6 +38,7 @@ struct Surroundings {
   std::vector<Predator> predators;
   glm::vec3 goal_direction{0.0f};  // unit, or zero: no goal force now
   float goal_reach = 0.0f;         // m, how far the school looks along it for obstacles
+  const NavigationField* field = nullptr;  // the way to the goal round the meshes, if built
 };
 
 /// The fish a request is for.
@@ -50,16 +52,30 @@ struct FishView {
 
 /// Push that obstacles and the tank make (m/s^2): a spring from boundary_margin in, plus
 /// steering round what lies ahead within obstacle_lookahead seconds, toward the side where the
-/// way is clear.
-glm::vec3 mesh_push(const FishView& fish, const Surroundings& s, const Coefficients& c);
+/// way is clear, or toward the side `route` (the fish's way down the navigation field, or
+/// zero: none) leads to.
+glm::vec3 mesh_push(const FishView& fish, const Surroundings& s, const Coefficients& c,
+                    const glm::vec3& route = glm::vec3(0.0f));
 
 /// Escape from predators (m/s^2): startle toward burst speed and turn away, splitting ahead of
 /// the predator's path (the fountain effect).
 glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& c);
 
-/// Weak turn toward the goal direction (m/s^2), or toward the way round an obstacle that hides
-/// the goal from this fish (detour).
-glm::vec3 seek_goal(const FishView& fish, const Surroundings& s, const Coefficients& c);
+/// The way toward the goal for one fish: `way` unit, or zero (no pull); `routed` if it comes
+/// from the navigation field.
+struct GoalWay {
+  glm::vec3 way{0.0f};
+  bool routed = false;
+};
+
+/// The way toward the goal for this fish. Along the school's goal direction while the fish's
+/// sight line along it, as far as goal_reach, is clear: the field is coarse, the straight line
+/// exact. Where the line is blocked, down the navigation field (navigation_field.h) if there is
+/// one and the fish is in it; else the local rules of detour().
+GoalWay goal_way(const FishView& fish, const Surroundings& s);
+
+/// Weak turn toward `way` (unit, or zero: none), the fish's way toward the goal (m/s^2).
+glm::vec3 seek_goal(const FishView& fish, const glm::vec3& way, const Coefficients& c);
 
 /// The way toward a goal for a fish at `from` (m) heading along `heading`. If the sight line
 /// along `direction` (unit) for `reach` (m) meets an obstacle, the nearest clear horizontal line

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "navigation_field.h"
 #include "params.h"
 #include "school.h"
 #include "simd_path.h"
@@ -456,6 +457,68 @@ py::dict simulate(const SchoolParams& params, int frames, double fps, double war
   return d;
 }
 
+glm::vec3 point_from(const char* name, const py::handle& value) {
+  const FloatArray a = checked_array(name, value, {3});
+  const glm::vec3 p(a.at(0), a.at(1), a.at(2));
+  if (!std::isfinite(p.x + p.y + p.z)) throw py::value_error(std::string(name) + " must be finite");
+  return p;
+}
+
+void bind_navigation(py::module_& m) {
+  using shoal::NavigationField;
+  py::class_<NavigationField, std::shared_ptr<NavigationField>> cls(m, "NavigationField", R"doc(
+The goal's navigation field (cpp/navigation_field.h), built on its own for inspection and tests:
+a lattice of cubic cells over a box, cells blocked within half a cell diagonal of a mesh, and the
+length of the shortest way to a target from every free cell over the 26 neighbours, each step
+costing max(|d|, |dz| / sin max_pitch).)doc");
+  cls.def(py::init([](const py::object& lo, const py::object& hi, double cell, const py::object& obstacles,
+                      const py::object& container) {
+            auto field = std::make_shared<NavigationField>();
+            field->lay_out(point_from("lo", lo), point_from("hi", hi), float(cell), mesh_or_null(obstacles, "obstacles"),
+                           mesh_or_null(container, "container"));
+            return field;
+          }),
+          py::arg("lo"), py::arg("hi"), py::arg("cell"), py::arg("obstacles") = py::none(),
+          py::arg("container") = py::none(),
+          "Lays the lattice over the box lo - hi (3,) float32 [m] with cells of `cell` m (grown until "
+          "there are at most 2**18) and marks the cells the meshes block.");
+  cls.def("sweep", [](NavigationField& f, const py::object& target, double max_pitch) {
+            return f.sweep(point_from("target", target), float(max_pitch));
+          },
+          py::arg("target"), py::arg("max_pitch") = 1.5707963267948966,
+          "Distances to the target (3,) float32 [m] for fish that climb at most max_pitch [rad]; False "
+          "if no free cell near the target sees it.");
+  cls.def_property_readonly("cell_size", &NavigationField::cell_size, "[m]");
+  cls.def_property_readonly("shape", [](const NavigationField& f) {
+    return py::make_tuple(f.dims()[0], f.dims()[1], f.dims()[2]);
+  }, "cells along x, y, z");
+  cls.def_property_readonly("origin", [](const NavigationField& f) {
+    return py::make_tuple(f.origin().x, f.origin().y, f.origin().z);
+  }, "the lattice's low corner [m]; cell (i, j, k) is centred at origin + (i + 1/2, j + 1/2, k + 1/2) cell_size");
+  cls.def_property_readonly("blocked", [](const NavigationField& f) {
+    const int* d = f.dims();
+    py::array_t<bool> out({d[0], d[1], d[2]});
+    auto w = out.mutable_unchecked<3>();
+    for (int i = 0; i < d[0]; ++i)
+      for (int j = 0; j < d[1]; ++j)
+        for (int k = 0; k < d[2]; ++k) w(i, j, k) = f.blocked(i, j, k);
+    return out;
+  }, "(nx, ny, nz) bool, the cells a mesh blocks");
+  cls.def_property_readonly("distances", [](const NavigationField& f) {
+    const int* d = f.dims();
+    FloatArray out({d[0], d[1], d[2]});
+    auto w = out.mutable_unchecked<3>();
+    for (int i = 0; i < d[0]; ++i)
+      for (int j = 0; j < d[1]; ++j)
+        for (int k = 0; k < d[2]; ++k) w(i, j, k) = f.swept() ? f.cell_distance(i, j, k) : INFINITY;
+    return out;
+  }, "(nx, ny, nz) float32 [m], the swept distance of each cell to the target; inf where not reached");
+  cls.def("downhill", [](const NavigationField& f, const py::object& p) {
+    const glm::vec3 d = f.downhill(point_from("p", p));
+    return py::make_tuple(d.x, d.y, d.z);
+  }, py::arg("p"), "The unit way on toward the target from p (3,) [m] that a fish there takes; zeros if none.");
+}
+
 void bind_school(py::module_& m) {
   py::class_<School> cls(m, "School", "A school of fish stepped by the seed paper's model.");
   cls.def(py::init([](const SchoolParams& params, int threads, const py::object& obstacles, const py::object& container) {
@@ -487,6 +550,10 @@ void bind_school(py::module_& m) {
   cls.def_property_readonly("substeps", &School::substeps_taken, "substeps taken so far");
   cls.def_property_readonly("neighbour_list_rebuilds", &School::neighbour_list_rebuilds,
                             "how many substeps rebuilt the grid and the neighbour lists (docs/model.md)");
+  cls.def_property_readonly("navigation_field_rebuilds", &School::navigation_field_rebuilds,
+                            "how many times the goal's navigation field has been swept: when first needed, then "
+                            "whenever the target moved more than a cell (a path goal) or the lattice was laid out "
+                            "anew; 0 without meshes or a goal (docs/model.md)");
   cls.def_property_readonly("params", &School::params);
   cls.def_property_readonly("threat", &School::threat,
                             "the school's threat level, 0 - 1: 1 while a fish is within predator_reaction_distance "
@@ -543,6 +610,7 @@ PYBIND11_MODULE(_core, m) {
   }, "Bone lengths as fractions of the body length, head to tail.");
   bind_params(m);
   bind_mesh(m);
+  bind_navigation(m);
   bind_school(m);
   m.def("simulate", &simulate, py::arg("params"), py::arg("frames"), py::arg("fps") = 24.0, py::arg("warmup") = 0.0,
         py::arg("threads") = 0, py::arg("obstacles") = py::none(), py::arg("container") = py::none(),
