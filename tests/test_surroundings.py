@@ -89,29 +89,94 @@ def crossings(traj, vertices, triangles):
     return meshes.segments_cross(x[:-1].reshape(-1, 3), x[1:].reshape(-1, 3), vertices, triangles).sum()
 
 
-def test_no_fish_crosses_a_concave_obstacle_in_a_long_run():
-    # A U opening toward the school, with the goal behind it: fish swim into the cavity, must
-    # find their way out and round; one minute of it, eight schools. Every school goes in (at
-    # least a fifth of it at once) and no fish crosses a wall. Measured over seeds 0 - 7: at
-    # the most 99, 63, 46, 100, 100, 95, 100, 59 % of the school was past the U at once, and
-    # at the end 1, 31, 62, 0, 0, 5, 0, 2 % were still in the cup. (Before fish backed out of
-    # coves and followed walls, two schools in eight stayed in the cup, up to 68 % of them,
-    # and three never got half past it.) That one school in eight can still linger is a known
-    # shortfall (docs/model.md); the test holds it to no more than one.
+def one_school(traj, params):
+    """Whether the school at the last frame is one: the median fish within 1.2 L of its nearest
+    neighbour and at least 90 % of them within perception range of one."""
+    nn = shoal.metrics.nearest_neighbour_distance(traj.positions[-1]) / traj.body_lengths
+    return np.median(nn) < 1.2 and np.mean(nn < params.perception_radius) >= 0.9
+
+
+def u_cove_run(seed):
+    """A minute of a 100-fish school meeting a U that opens toward it, with the goal behind it."""
     v, t = meshes.u_shape(x0=1.0, depth=1.2, width=2.0, thickness=0.15, height=2.0)
-    in_cup_at_end, most_past = [], []
+    goal = np.array([[5.0, 0, 0]], np.float32)
+    params = shoal.SchoolParams(count=100, seed=seed, spawn_center=(-1.5, 0, 0))
+    traj = shoal.simulate(params, FPS * 60, obstacles=shoal.Obstacles(v, t), goal=shoal.Goal(goal))
+    x = traj.positions
+    inside_u = (x[..., 0] > 1.0) & (x[..., 0] < 2.2) & (np.abs(x[..., 1]) < 1.0)
+    near_goal = np.linalg.norm(x[-1] - goal, axis=1) < 1.5  # m, ten body lengths
+    return dict(crossings=crossings(traj, v, t), went_in=inside_u.sum(axis=1).max() / params.count,
+                most_past=(x[..., 0] > v[:, 0].max()).mean(axis=1).max(), in_cup_at_end=inside_u[-1].mean(),
+                near_goal_at_end=near_goal.mean(), one_school=one_school(traj, params))
+
+
+def test_no_fish_crosses_a_concave_obstacle_in_a_long_run():
+    # A U opening toward the school, with the goal behind it: fish that swim into the cavity
+    # must find their way out and round; one minute of it, eight schools. No fish crosses a
+    # wall. Measured over seeds 0 - 15 with the navigation field (docs/model.md): the school
+    # went into the cup (a fifth of it at once) in 15, at the most 89 - 100 % of it was past the
+    # U at once, at the end 0 - 11 % (mean 2.4 %) were still in the cup and 63 - 100 % within
+    # 1.5 m of the goal (85 % or more in 13), and every school was one. (With the local detour
+    # rules alone, over seeds 0 - 23: 5 schools never got even 60 % past the U, 10 left 15 % or
+    # more in the cup, up to 62 %, and 12 of 24 got to the goal within the minute.)
+    runs = [u_cove_run(seed) for seed in range(8)]
+    assert all(r["crossings"] == 0 for r in runs)
+    assert sum(r["went_in"] > 0.2 for r in runs) >= 6  # the cove really was met, most times
+    assert min(r["most_past"] for r in runs) >= 0.85, runs  # ... and every school found its way round
+    cup = [r["in_cup_at_end"] for r in runs]
+    assert max(cup) <= 0.15 and np.mean(cup) < 0.05, cup
+    near = [r["near_goal_at_end"] for r in runs]
+    assert min(near) >= 0.55 and sum(n >= 0.85 for n in near) >= 6, near
+    assert all(r["one_school"] for r in runs), runs
+
+
+def test_school_finds_a_goal_behind_a_long_wall():
+    # A wall 6 m wide and 2 m high across the way, the goal 3 m behind it: three times as wide
+    # as the school, so the straight line stays blocked until the school is nearly at an end.
+    # Measured over seeds 0 - 15: every school had its centre at the goal after 27 - 29 s. (By
+    # the local rules alone, 7 schools of 24 got there within a minute; the rest stayed at the
+    # wall.)
+    v, t = meshes.box((1.0, -3.0, -1.0), (1.15, 3.0, 1.0))
+    goal = np.array([[4.0, 0, 0]], np.float32)
     for seed in range(8):
         params = shoal.SchoolParams(count=100, seed=seed, spawn_center=(-1.5, 0, 0))
-        traj = shoal.simulate(params, FPS * 60, obstacles=shoal.Obstacles(v, t),
-                              goal=shoal.Goal(np.array([[5.0, 0, 0]], np.float32)))
-        x = traj.positions
-        inside_u = (x[..., 0] > 1.0) & (x[..., 0] < 2.2) & (np.abs(x[..., 1]) < 1.0)
-        assert inside_u.sum(axis=1).max() > 0.2 * params.count  # the school really went into the cavity
+        traj = shoal.simulate(params, FPS * 40, obstacles=shoal.Obstacles(v, t), goal=shoal.Goal(goal))
         assert crossings(traj, v, t) == 0
-        most_past.append((x[..., 0] > v[:, 0].max()).mean(axis=1).max())
-        in_cup_at_end.append(inside_u[-1].mean())
-    assert sum(p < 0.5 for p in most_past) <= 1, most_past  # ... found their way round
-    assert sum(c >= 0.35 for c in in_cup_at_end) <= 1 and np.mean(in_cup_at_end) < 0.2, in_cup_at_end
+        distance = np.linalg.norm(traj.positions.mean(axis=1) - goal, axis=1)
+        assert distance.min() < params.goal_radius * params.body_length, (seed, distance.min())
+        assert one_school(traj, params), seed
+
+
+def test_navigation_field_is_built_once_for_a_point_and_follows_a_path():
+    v, t = meshes.box((-0.3, -0.3, -1.0), (0.3, 0.3, 1.0))
+    rock = shoal.Obstacles(v, t)
+    params = shoal.SchoolParams(count=40, seed=2, spawn_center=(-2.0, 0, 0))
+    plain = shoal.School(params)
+    plain.set_goal(np.array([[3.0, 0, 0]], np.float32))
+    plain.advance(24)
+    assert plain.navigation_field_rebuilds == 0  # no meshes: no field
+    point = shoal.School(params, obstacles=rock)
+    point.set_goal(np.array([[3.0, 0, 0]], np.float32))
+    point.advance(24 * 5)
+    assert point.navigation_field_rebuilds == 1
+    # A ring round the rock: the aimed point moves on as the school does; the field follows it
+    # a cell at a time (0.2 m at the default cell of one body length), not every substep.
+    angle = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+    ring = np.stack([2 * np.cos(angle), 2 * np.sin(angle), 0 * angle], axis=1).astype(np.float32)
+    path = shoal.School(params.replace(spawn_center=(2.0, 0, 0)), obstacles=rock)
+    path.set_goal(ring, loop=True)
+    path.advance(24 * 20)
+    travelled = 0.4 * 20  # m, about: the school's cruise, 2 L/s
+    assert travelled / 0.2 / 3 < path.navigation_field_rebuilds < 3 * travelled / 0.2 < path.substeps / 10
+
+
+def test_same_way_round_whatever_the_thread_count():
+    v, t = meshes.u_shape(x0=1.0, depth=1.2, width=2.0, thickness=0.15, height=2.0)
+    params = shoal.SchoolParams(count=60, seed=3, spawn_center=(-0.5, 0, 0))
+    runs = [shoal.simulate(params, FPS * 8, threads=n, obstacles=shoal.Obstacles(v, t),
+                           goal=shoal.Goal(np.array([[5.0, 0, 0]], np.float32))) for n in (1, 2, 3)]
+    for r in runs[1:]:
+        assert np.array_equal(r.positions, runs[0].positions) and np.array_equal(r.velocities, runs[0].velocities)
 
 
 def test_school_splits_round_a_pillar_and_rejoins():
