@@ -42,6 +42,13 @@ enum class BoundaryShape : int { kNone = 0, kBox = 1, kSphere = 2 };
 // - threat_memory, 0.01 - 600 s: how long the school stays alarmed. 5 s by default: a ball
 //   loosens within some 5 - 12 s of the predator's going. The range reaches ten minutes,
 //   longer than bait balls are reported to last.
+//
+// nav_cell_size, 0.1 - 100 L: the cell of the goal's navigation field (navigation_field.h;
+// docs/model.md, "Surroundings"). One body length by default. A gap narrower than 1.73 cells
+// is closed to the field (the clearance on each side is half a cell's diagonal), one wider
+// than 2.73 always open (a band of free centres a cell wide is left whatever the lattice's
+// alignment): a school is routed only through gaps some bodies across. A lattice capped at
+// 2^18 cells grows its cells past this over a big scene.
 #define SHOAL_PARAMS(X)                                                                          \
   X(count, INT, 100, 1, kMaxCount, "fish", "number of fish in the school")                      \
   X(seed, SEED, 0, 0, 9007199254740991.0, "", "random seed: same seed, same school, bit for bit") \
