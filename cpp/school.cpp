@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -173,25 +174,52 @@ SchoolExtent School::extent() const {
   return e;
 }
 
-void School::steer_block(MotionBlock* block, int count, const int* fish, const SchoolExtent& school,
-                         const Surroundings& around) const {
+SchoolExtent School::centring_view(const glm::vec3& position, int visible, const SchoolExtent& school,
+                                   const Surroundings& around) {
+  // The centring force g pulls toward the centroid in a straight line; a school split by an
+  // obstacle has its centroid in or behind the obstacle, and g then holds each part against
+  // the wall between them (measured: in the U cove, half a school pinned to the cove's inside
+  // wall by its pull toward the other half outside). A fish that cannot see the centroid past
+  // an obstacle is let go by g, as if it were inside the slack radius; the schooling springs
+  // toward the neighbours it sees still hold it to them. A fish that sees none keeps g: it is
+  // lost, and g is what brings it back (along the wall, by collide and slide); without it a
+  // straggler left behind the cove when the school had arrived swam off for good. One ray, and
+  // only for a fish that g pulls at all (outside the slack radius) in a school among obstacles.
+  if (!around.obstacles || visible == 0) return school;
+  const glm::vec3 inward = school.centre - position;
+  if (!(glm::dot(inward, inward) > school.radius * school.radius)) return school;
+  float t = 0.0f;
+  glm::vec3 normal;
+  if (!around.obstacles->first_hit(position, school.centre, &t, &normal)) return school;
+  SchoolExtent unseen = school;
+  unseen.radius = std::numeric_limits<float>::infinity();
+  return unseen;
+}
+
+void School::set_lane(MotionBlock* block, int lane, int i, const NeighbourSums& senses, const SchoolExtent& school,
+                      const Surroundings& around, float noise_u1, float noise_u2) const {
+  block->set(lane, state_[i], traits_[i], senses, noise_u1, noise_u2);
+  block->centring_slack[lane] = centring_view(state_[i].position, senses.visible, school, around).radius;
+}
+
+void School::steer_block(MotionBlock* block, int count, const int* fish, const Surroundings& around) const {
   const Kernels& k = kernels();
-  const float centre[3] = {school.centre.x, school.centre.y, school.centre.z};
-  k.steer(block, count, centre, school.radius, c_);
+  k.steer(block, count, c_);
   // Only what the scene has: most schools have no meshes, predators or goal.
   const bool meshes = around.obstacles || around.container;
   const bool predators = !around.predators.empty();
-  const bool goal = around.goal_direction != glm::vec3(0.0f);
-  if (meshes || predators || goal) {
+  const bool seeking = around.goal_direction != glm::vec3(0.0f);
+  if (meshes || predators || seeking) {
     for (int lane = 0; lane < count; ++lane) {
       const Kinematics& now = state_[fish[lane]];
       const float length = traits_[fish[lane]].length;
       const FishView view{now.position, now.heading, now.speed, length, c_.cruise_speed * length};
-      float(*request)[3][MotionBlock::kLanes] = block->request;
+      const GoalWay way = seeking ? goal_way(view, around) : GoalWay{};
       glm::vec3 push(0.0f), away(0.0f), toward(0.0f);
-      if (meshes) push = mesh_push(view, around, c_);
+      if (meshes) push = mesh_push(view, around, c_, way.routed ? way.way : glm::vec3(0.0f));
       if (predators) away = flee(view, around, c_);
-      if (goal) toward = seek_goal(view, around, c_);
+      if (seeking) toward = seek_goal(view, way.way, c_);
+      float(*request)[3][MotionBlock::kLanes] = block->request;
       for (int a = 0; a < 3; ++a) {
         if (meshes) request[MotionBlock::kBoundary][a][lane] += push[a];
         request[MotionBlock::kFlee][a][lane] = away[a];
@@ -202,12 +230,45 @@ void School::steer_block(MotionBlock* block, int count, const int* fish, const S
   k.allocate(block, count, c_.max_acceleration);
 }
 
-glm::vec3 School::goal_heading(const glm::vec3& centre, float* reach) const {
-  glm::vec3 target(0.0f);
-  const glm::vec3 direction = goal_direction(goal_, centre, mean_length_, c_, &target);
+glm::vec3 School::goal_heading(const glm::vec3& centre, float* reach, glm::vec3* target) const {
+  *target = glm::vec3(0.0f);
+  const glm::vec3 direction = goal_direction(goal_, centre, mean_length_, c_, target);
   // Fish look for obstacles as far as the target, and at least goal_lookahead.
-  *reach = std::max(glm::length(target - centre), c_.goal_lookahead * mean_length_);
+  *reach = std::max(glm::length(*target - centre), c_.goal_lookahead * mean_length_);
   return direction;
+}
+
+void School::lay_out_field(const glm::vec3& target) const {
+  // Over the meshes, the target and every fish, and a margin of four cells past the clearance,
+  // so that the way round the outside of an obstacle is in the lattice.
+  const float cell = float(params_.nav_cell_size) * mean_length_;
+  glm::vec3 lo = target, hi = target;
+  for (const TriangleMesh* mesh : {surroundings_.obstacles.get(), surroundings_.container.get()}) {
+    if (mesh == nullptr || mesh->empty()) continue;
+    lo = glm::min(lo, mesh->bounds_min());
+    hi = glm::max(hi, mesh->bounds_max());
+  }
+  for (const Kinematics& k : state_) {
+    lo = glm::min(lo, k.position);
+    hi = glm::max(hi, k.position);
+  }
+  const float margin = 5.0f * cell;
+  field_.lay_out(lo - margin, hi + margin, cell, surroundings_.obstacles, surroundings_.container);
+  field_stale_ = false;
+  field_swept_ = false;
+}
+
+const NavigationField* School::navigation_for(const glm::vec3& target, const glm::vec3& centre) const {
+  if (!surroundings_.obstacles && !surroundings_.container) return nullptr;
+  if (field_stale_ || !field_.covers(target) || !field_.covers(centre)) lay_out_field(target);
+  // The target moves along a path goal: a new sweep only once it has moved a cell, which is as
+  // far as the field can tell two targets apart.
+  if (!field_swept_ || glm::length(target - field_.target()) > field_.cell_size()) {
+    field_.sweep(target, float(params_.max_pitch));
+    field_swept_ = true;
+    ++field_rebuilds_;
+  }
+  return field_.swept() ? &field_ : nullptr;
 }
 
 void School::prefetch_fish(int i) const {
@@ -241,7 +302,10 @@ void School::substep(float dt) {
   lists_.update(state_, traits_, max_length_, kListSkin * max_length_, c_, *pool_);
   senses_.resize(count());
   const SchoolExtent school = extent();
-  surroundings_.goal_direction = goal_heading(school.centre, &surroundings_.goal_reach);
+  glm::vec3 target;
+  surroundings_.goal_direction = goal_heading(school.centre, &surroundings_.goal_reach, &target);
+  const bool seeking = surroundings_.goal_direction != glm::vec3(0.0f);
+  surroundings_.field = seeking ? navigation_for(target, school.centre) : nullptr;
   const float smoothing = c_.turn_smoothing > 0.0f ? 1.0f - std::exp(-dt / c_.turn_smoothing) : 1.0f;
   const std::uint64_t seed = params_.seed;
   const std::uint64_t counter = 4 * substep_;
@@ -251,6 +315,7 @@ void School::substep(float dt) {
   pool_->parallel_for(count(), [&](int begin, int end) {
     sense_neighbours(lists_.snapshot(), lists_.grid(), c_, begin, end, &senses_[begin], lists_.view());
     MotionBlock block;
+    for (int a = 0; a < 3; ++a) block.centre[a] = school.centre[a];
     for (int s0 = begin; s0 < end; s0 += MotionBlock::kLanes) {
       const int n = std::min(MotionBlock::kLanes, end - s0);
       for (int lane = 0; lane < n; ++lane) {
@@ -261,10 +326,10 @@ void School::substep(float dt) {
         const int i = order[s];
         // Without wander, u1 = 1: no noise (r = 0).
         const UniformPair u = wander ? random_box_muller_uniforms(seed, wander_stream(i), counter) : UniformPair{1.0f, 0.0f};
-        block.set(lane, state_[i], traits_[i], senses_[s], u.u1, u.u2);
+        set_lane(&block, lane, i, senses_[s], school, surroundings_, u.u1, u.u2);
       }
       block.pad(n);
-      steer_block(&block, n, &order[s0], school, surroundings_);
+      steer_block(&block, n, &order[s0], surroundings_);
       k.integrate(&block, n, dt, smoothing, c_);
       for (int lane = 0; lane < n; ++lane) {
         const int i = order[s0 + lane];
@@ -415,20 +480,23 @@ SteeringBreakdown School::steering() const {
   sense_neighbours(probe_snapshot_, probe_grid_, c_, 0, count(), senses.data());
   const SchoolExtent school = extent();
   Surroundings around = surroundings_;
-  around.goal_direction = goal_heading(school.centre, &around.goal_reach);
+  glm::vec3 target;
+  around.goal_direction = goal_heading(school.centre, &around.goal_reach, &target);
+  around.field = around.goal_direction != glm::vec3(0.0f) ? navigation_for(target, school.centre) : nullptr;
   SteeringBreakdown out;
   out.requests.resize(count());
   out.allocated.resize(count());
   const std::vector<int>& order = probe_grid_.order();
   MotionBlock block;
+  for (int a = 0; a < 3; ++a) block.centre[a] = school.centre[a];
   for (int s0 = 0; s0 < count(); s0 += MotionBlock::kLanes) {
     const int n = std::min(MotionBlock::kLanes, count() - s0);
     for (int lane = 0; lane < n; ++lane) {
       const int i = order[s0 + lane];
-      block.set(lane, state_[i], traits_[i], senses[s0 + lane], 1.0f, 0.0f);
+      set_lane(&block, lane, i, senses[s0 + lane], school, around, 1.0f, 0.0f);
     }
     block.pad(n);
-    steer_block(&block, n, &order[s0], school, around);
+    steer_block(&block, n, &order[s0], around);
     for (int lane = 0; lane < n; ++lane) {
       const int i = order[s0 + lane];
       SteeringRequests& r = out.requests[i];

@@ -33,8 +33,8 @@ struct Kernels {
                       const float* arc, float* out_angles);
   /// The school's steering requests of the first `count` fish of `block` (motion_block.h): the
   /// boundary, collision, alignment and schooling requests; flee and goal set to zero (the
-  /// scene's requests are the caller's). `centre` (m) and `radius` (m) are the school's.
-  void (*steer)(MotionBlock* block, int count, const float centre[3], float radius, const Coefficients& c);
+  /// scene's requests are the caller's).
+  void (*steer)(MotionBlock* block, int count, const Coefficients& c);
   /// Reynolds' prioritised allocation of the requests of the first `count` fish of `block`
   /// within max_acceleration (L/s^2) times each fish's length, into block->steering.
   void (*allocate)(MotionBlock* block, int count, float max_acceleration);

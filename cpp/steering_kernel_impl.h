@@ -80,7 +80,7 @@ inline V3 turn_instead_of_brake(const V3& push, const V3& h) {
 }
 
 // Eight fish: the block's lanes [at, at + 8).
-inline void steer_pack(MotionBlock& b, int at, const float centre[3], float radius, const Coefficients& c) {
+inline void steer_pack(MotionBlock& b, int at, const Coefficients& c) {
   const F8 zero = splat(0.0f);
   const V3 p = load3(b.position, at), h = load3(b.heading, at);
   const F8 l = load(b.length + at);
@@ -117,9 +117,9 @@ inline void steer_pack(MotionBlock& b, int at, const float centre[3], float radi
   // stragglers without squeezing the school.
   V3 schooling = select(attracts, none + nearest_spring, none);
   schooling = select(visible > zero, schooling + (splat(c.attraction) / visible) * load3(b.spring_sum, at), schooling);
-  const V3 inward = splat3(centre) - p;
+  const V3 inward = splat3(b.centre) - p;
   const F8 distance = length(inward);
-  const F8 slack = splat(radius);
+  const F8 slack = load(b.centring_slack + at);
   schooling = select(distance > slack, schooling + ((splat(c.centring) * (distance - slack)) / distance) * inward,
                      schooling);
   // Anchoring: a harmonic pull toward a fixed home point. Unlike g, which follows the school,
@@ -130,8 +130,8 @@ inline void steer_pack(MotionBlock& b, int at, const float centre[3], float radi
   store3(b.request[MotionBlock::kGoal], at, none);
 }
 
-void steer_impl(MotionBlock* block, int count, const float centre[3], float radius, const Coefficients& c) {
-  for (int at = 0; at < count; at += 8) steer_pack(*block, at, centre, radius, c);
+void steer_impl(MotionBlock* block, int count, const Coefficients& c) {
+  for (int at = 0; at < count; at += 8) steer_pack(*block, at, c);
 }
 
 // Reynolds' prioritised allocation: the requests in order, each whole while the budget lasts,
