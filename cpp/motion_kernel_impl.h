@@ -25,6 +25,17 @@ inline F8 floor_pack(F8 x) {
 // (a.b) as glm::dot sums a vec3's products: (x + y) + z.
 inline F8 dot3(F8 ax, F8 ay, F8 az, F8 bx, F8 by, F8 bz) { return (ax * bx + ay * by) + az * bz; }
 
+// The unit vector to a fish's left, horizontal, z_hat x heading normalised; (0, 1, 0) for a
+// heading too near vertical to have one (the pitch limit keeps headings off it).
+inline void left_of(F8 hx, F8 hy, F8* x, F8* y, F8* z) {
+  const F8 zero = splat(0.0f);
+  const F8 n = sqrt((hy * hy + hx * hx) + zero * zero);
+  const M8 has_left = n > splat(1e-6f);
+  *x = select(has_left, (-hy) / n, zero);
+  *y = select(has_left, hx / n, splat(1.0f));
+  *z = select(has_left, zero / n, zero);
+}
+
 // Eight fish: the block's lanes [at, at + 8).
 inline void integrate_pack(MotionBlock& b, int at, float dt_s, float smoothing_s, const Coefficients& c) {
   const F8 zero = splat(0.0f), one = splat(1.0f);
@@ -53,13 +64,9 @@ inline void integrate_pack(MotionBlock& b, int at, float dt_s, float smoothing_s
   // acceleration a_n turns a body moving at U at omega = |a_n| / U. The drift is rotational
   // diffusion, an angle of standard deviation wander sqrt(dt) a step (a third as much in the
   // vertical: fish hold their depth), written as the acceleration that turns by that angle.
-  // The left is horizontal, z_hat x heading (the pitch limit keeps the heading off vertical);
   // up = heading x left.
-  const F8 left_n = sqrt((hy * hy + hx * hx) + zero * zero);
-  const M8 has_left = left_n > splat(1e-6f);
-  const F8 left_x = select(has_left, (-hy) / left_n, zero);
-  const F8 left_y = select(has_left, hx / left_n, one);
-  const F8 left_z = select(has_left, zero / left_n, zero);
+  F8 left_x, left_y, left_z;
+  left_of(hx, hy, &left_x, &left_y, &left_z);
   const F8 up_x = hy * left_z - left_y * hz;
   const F8 up_y = hz * left_x - left_z * hx;
   const F8 up_z = hx * left_y - left_x * hy;

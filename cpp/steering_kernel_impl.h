@@ -10,7 +10,7 @@
 
 #include "coefficients.h"
 #include "motion_block.h"
-#include "motion_kernel_impl.h"  // dot3
+#include "motion_kernel_impl.h"  // dot3, left_of
 
 namespace shoal {
 namespace {
@@ -70,10 +70,9 @@ inline V3 turn_instead_of_brake(const V3& push, const V3& h) {
   const V3 across = push + against * h;  // the push without its along-heading part
   const F8 n = length(across);
   // left_of(heading) + (0, 0, 1e-3), normalised as glm::normalize does: v (1 / sqrt(v.v)).
-  const F8 left_n = sqrt((h.y * h.y + h.x * h.x) + zero * zero);
-  const M8 has_left = left_n > splat(1e-6f);
-  const V3 left{select(has_left, (-h.y) / left_n, zero) + zero, select(has_left, h.x / left_n, splat(1.0f)) + zero,
-                select(has_left, zero / left_n, zero) + splat(1e-3f)};
+  V3 left;
+  left_of(h.x, h.y, &left.x, &left.y, &left.z);
+  left = left + V3{zero, zero, splat(1e-3f)};
   const V3 side = (splat(1.0f) / length(left)) * left;
   const V3 unit = select(n > splat(1e-6f) * against, across / n, side);
   return select(brakes, push + against * unit, push);
