@@ -55,10 +55,12 @@ inline NormalPair random_normal_pair(std::uint64_t seed, std::uint64_t stream, s
 struct UniformPair {
   float u1, u2;
 };
-inline UniformPair random_box_muller_uniforms(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter) {
-  const std::uint64_t key = stream_key(seed, stream);
+inline UniformPair box_muller_uniforms_from_key(std::uint64_t key, std::uint64_t counter) {
   const auto bits24 = [key](std::uint64_t k) { return float(mix64(key ^ (k * 0x8cb92ba72f3d8dd7ULL)) >> 40); };
   return {1.0f - bits24(counter) * 0x1.0p-24f, bits24(counter + 1) * 0x1.0p-24f};
+}
+inline UniformPair random_box_muller_uniforms(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter) {
+  return box_muller_uniforms_from_key(stream_key(seed, stream), counter);
 }
 
 /// One standard normal: the first of the pair.

@@ -77,6 +77,8 @@ void School::spawn() {
   state_.resize(n);
   next_.resize(n);
   step_start_.resize(n);
+  wander_keys_.resize(n);
+  for (int i = 0; i < n; ++i) wander_keys_[i] = stream_key(seed, wander_stream(i));
   double length_sum = 0.0;
   for (int i = 0; i < n; ++i) {
     const std::uint64_t s = spawn_stream(i);
@@ -307,9 +309,9 @@ void School::substep(float dt) {
   const bool seeking = surroundings_.goal_direction != glm::vec3(0.0f);
   surroundings_.field = seeking ? navigation_for(target, school.centre) : nullptr;
   const float smoothing = c_.turn_smoothing > 0.0f ? 1.0f - std::exp(-dt / c_.turn_smoothing) : 1.0f;
-  const std::uint64_t seed = params_.seed;
   const std::uint64_t counter = 4 * substep_;
   const bool wander = c_.wander > 0.0f;
+  const bool constrained = surroundings_.obstacles || surroundings_.container || !surroundings_.predators.empty();
   const std::vector<int>& order = lists_.order();
   const Kernels& k = kernels();
   pool_->parallel_for(count(), [&](int begin, int end) {
@@ -325,7 +327,7 @@ void School::substep(float dt) {
         if (s + kPrefetchAhead < end) prefetch_fish(order[s + kPrefetchAhead]);
         const int i = order[s];
         // Without wander, u1 = 1: no noise (r = 0).
-        const UniformPair u = wander ? random_box_muller_uniforms(seed, wander_stream(i), counter) : UniformPair{1.0f, 0.0f};
+        const UniformPair u = wander ? box_muller_uniforms_from_key(wander_keys_[i], counter) : UniformPair{1.0f, 0.0f};
         set_lane(&block, lane, i, senses_[s], school, surroundings_, u.u1, u.u2);
       }
       block.pad(n);
@@ -333,10 +335,11 @@ void School::substep(float dt) {
       k.integrate(&block, n, dt, smoothing, c_);
       for (int lane = 0; lane < n; ++lane) {
         const int i = order[s0 + lane];
-        Kinematics next = block.get(lane);
-        constrain_move(step_start_[i], state_[i].position, &next.position, &next.heading, traits_[i].length,
-                       surroundings_, c_);
-        next_[i] = next;
+        next_[i] = block.get(lane);
+        if (constrained) {
+          constrain_move(step_start_[i], state_[i].position, &next_[i].position, &next_[i].heading,
+                         traits_[i].length, surroundings_, c_);
+        }
       }
     }
   });

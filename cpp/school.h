@@ -138,6 +138,7 @@ class School {
   std::vector<Kinematics> state_;
   std::vector<Kinematics> next_;
   std::vector<glm::vec3> step_start_;  // m, each fish's position when step() began
+  std::vector<std::uint64_t> wander_keys_;  // each fish's heading-noise stream key (random.h)
   float max_length_ = 0.0f;
   float mean_length_ = 0.0f;
   double time_s_ = 0.0;
