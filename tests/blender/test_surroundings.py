@@ -71,10 +71,14 @@ def test_segment_test_finds_crossings():
 @pytest.mark.parametrize("opening", ["toward", "away"])
 def test_no_fish_crosses_the_u(scene, opening):
     """Frame to frame, no fish's path crosses a triangle of the U, and the school heading for
-    a goal behind it goes round it (into the cup and out again when the cup opens toward it)."""
+    a goal behind it goes round it (into the cup and out again when the cup opens toward it).
+    A small school in a cove is slow and not sure to get out: the same scene in the core
+    (30 fish, seeds 0 - 15) had 80 % of the school past the U within a minute in 13 of 16
+    runs, and 60 % in 15; the core's tests (tests/test_surroundings.py) hold the distribution,
+    this one the add-on's way of passing the walls and the goal to it."""
     tris = u_obstacle(opening)
     helpers.empty_object("Goal", (5.0, 0.0, 0.0))
-    frames = {"toward": 768, "away": 528}[opening]
+    frames = {"toward": 1440, "away": 528}[opening]
     pos = bake(frame_end=frames, obstacle_collection="Rocks", goal_object="Goal",
                spawn='CUSTOM', spawn_center=(-1.0, 0.0, 0.0))
     coll = bpy.data.collections["Shoal"]
