@@ -36,19 +36,6 @@ inline double random_uniform(std::uint64_t seed, std::uint64_t stream, std::uint
   return uniform_from_key(stream_key(seed, stream), counter);
 }
 
-/// Two independent standard normals by Box-Muller from two consecutive counters (counter and
-/// counter + 1): r cos(2 pi u2) and r sin(2 pi u2), r = sqrt(-2 ln u1).
-struct NormalPair {
-  double first, second;
-};
-inline NormalPair random_normal_pair(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter) {
-  const std::uint64_t key = stream_key(seed, stream);
-  const double u1 = 1.0 - uniform_from_key(key, counter);  // (0, 1]: log is finite
-  const double u2 = uniform_from_key(key, counter + 1);
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  return {r * std::cos(6.283185307179586 * u2), r * std::sin(6.283185307179586 * u2)};
-}
-
 /// Two uniform floats of 24 bits from two consecutive counters (counter and counter + 1), for
 /// Box-Muller in float: u1 in (0, 1], whose logarithm is finite, and u2 in [0, 1). Exact: a
 /// 24-bit integer times 2^-24, and one minus it.
@@ -63,9 +50,13 @@ inline UniformPair random_box_muller_uniforms(std::uint64_t seed, std::uint64_t 
   return box_muller_uniforms_from_key(stream_key(seed, stream), counter);
 }
 
-/// One standard normal: the first of the pair.
+/// One standard normal by Box-Muller from two consecutive counters (counter and counter + 1):
+/// r cos(2 pi u2), r = sqrt(-2 ln u1), in double (for the spawn, not the step).
 inline double random_normal(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter) {
-  return random_normal_pair(seed, stream, counter).first;
+  const std::uint64_t key = stream_key(seed, stream);
+  const double u1 = 1.0 - uniform_from_key(key, counter);  // (0, 1]: log is finite
+  const double u2 = uniform_from_key(key, counter + 1);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
 }
 
 }  // namespace shoal

@@ -34,13 +34,6 @@ def random_uniform(seed: int, stream: int, counter: int) -> float:
     return (random_bits(seed, stream, counter) >> 11) * 2.0**-53
 
 
-def random_normal_pair(seed: int, stream: int, counter: int) -> tuple:
-    u1 = 1.0 - random_uniform(seed, stream, counter)
-    u2 = random_uniform(seed, stream, counter + 1)
-    r = np.sqrt(-2.0 * np.log(u1))
-    return r * np.cos(TWO_PI * u2), r * np.sin(TWO_PI * u2)
-
-
 def random_box_muller_normals(seed: int, stream: int, counter: int) -> tuple:
     """The heading noise: Box-Muller from two 24-bit uniforms (random_box_muller_uniforms)."""
     u1 = 1.0 - (random_bits(seed, stream, counter) >> 40) * 2.0**-24
@@ -50,7 +43,10 @@ def random_box_muller_normals(seed: int, stream: int, counter: int) -> tuple:
 
 
 def random_normal(seed: int, stream: int, counter: int) -> float:
-    return random_normal_pair(seed, stream, counter)[0]
+    """Box-Muller's first normal in double (random_normal: the spawn)."""
+    u1 = 1.0 - random_uniform(seed, stream, counter)
+    u2 = random_uniform(seed, stream, counter + 1)
+    return np.sqrt(-2.0 * np.log(u1)) * np.cos(TWO_PI * u2)
 
 
 # --- steering (cpp/steering.h) -------------------------------------------------------------

@@ -83,11 +83,12 @@ def test_orientation_and_bone_angles_match_reference(school):
 
 
 def test_random_normal_pairs_are_independent_standard_normals():
-    # The wander noise is counter-based, one Box-Muller pair a fish and substep (its two
-    # components turn the fish sideways and up); the core's draws are the reference's bit for
-    # bit (test_many_substeps_track_reference runs with wander on).
+    # The wander noise is counter-based, one Box-Muller pair a fish and substep from two 24-bit
+    # uniforms (its two components turn the fish sideways and up); the core draws the same
+    # uniforms and turns them into normals in float (test_many_substeps_track_reference runs
+    # with wander on; tests/test_kernels.py checks the core's log, sin and cos).
     assert 0.0 <= ref.random_uniform(3, 9, 11) < 1.0
-    draws = np.array([ref.random_normal_pair(1, 8 * i + 1, 4 * k) for i in range(500) for k in range(8)])
+    draws = np.array([ref.random_box_muller_normals(1, 8 * i + 1, 4 * k) for i in range(500) for k in range(8)])
     assert np.all(np.abs(draws.mean(axis=0)) < 0.06)
     assert np.all(np.abs(draws.std(axis=0) - 1) < 0.04)
     assert abs(np.corrcoef(draws.T)[0, 1]) < 0.05
