@@ -46,6 +46,7 @@ Coefficients make_coefficients(const SchoolParams& p) {
   c.predator_reaction_distance = float(p.predator_reaction_distance);
   c.burst_speed = float(p.burst_speed);
   c.flee_rate = float(p.flee_rate);
+  c.escape_acceleration = float(p.escape_acceleration);
   c.min_approach = float(p.min_approach);
   c.threat_compaction = float(p.threat_compaction);
   c.threat_cohesion = float(p.threat_cohesion);

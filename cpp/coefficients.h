@@ -43,6 +43,7 @@ struct Coefficients {
   float predator_reaction_distance;  // L
   float burst_speed;          // L/s
   float flee_rate;            // 1/s
+  float escape_acceleration;  // L/s^2
   float min_approach;         // L
   float threat_compaction;    // fraction of the optimal distance given up under full threat
   float threat_cohesion;      // extra gain of attraction, centring and anchoring under full threat

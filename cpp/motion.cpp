@@ -46,6 +46,7 @@ void MotionBlock::set(int lane, const Kinematics& now, const FishTraits& fish, c
   nearest_distance2[lane] = senses.nearest_distance2;
   visible[lane] = float(senses.visible);
   sensed[lane] = float(senses.sensed);
+  escape_budget[lane] = 0.0f;
   noise_u1[lane] = noise_u1_sample;
   noise_u2[lane] = noise_u2_sample;
 }
@@ -70,7 +71,7 @@ void MotionBlock::pad(int count) {
                        &nearest_offset[0][0], &nearest_offset[1][0], &nearest_offset[2][0], nearest_distance2,
                        &personal_space[0][0], &personal_space[1][0], &personal_space[2][0], &heading_sum[0][0],
                        &heading_sum[1][0], &heading_sum[2][0], &spring_sum[0][0], &spring_sum[1][0],
-                       &spring_sum[2][0], visible, sensed, centring_slack, noise_u1, noise_u2}) {
+                       &spring_sum[2][0], visible, sensed, centring_slack, escape_budget, noise_u1, noise_u2}) {
     for (int lane = count; lane < end; ++lane) field[lane] = field[0];
   }
 }

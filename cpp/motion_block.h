@@ -49,6 +49,9 @@ struct MotionBlock {
   // The requests (m/s^2) in the order allocation takes them, and what is allocated.
   enum Request { kBoundary, kFlee, kCollision, kAlignment, kSchooling, kGoal, kRequests };
   alignas(32) float request[kRequests][3][kLanes];
+  // The acceleration budget above max_acceleration (L/s^2): a startled fish's fast start
+  // (flee, surroundings.h); 0 for a fish no predator threatens.
+  alignas(32) float escape_budget[kLanes];
   alignas(32) float steering[3][kLanes];
   // Heading noise: two uniform numbers, u1 in (0, 1] and u2 in [0, 1) (random.h), that the
   // locomotion kernel turns into two standard normal ones.

@@ -219,7 +219,9 @@ void School::steer_block(MotionBlock* block, int count, const int* fish, const S
       const GoalWay way = seeking ? goal_way(view, around) : GoalWay{};
       glm::vec3 push(0.0f), away(0.0f), toward(0.0f);
       if (meshes) push = mesh_push(view, around, c_, way.routed ? way.way : glm::vec3(0.0f));
-      if (predators) away = flee(view, around, c_);
+      float threat = 0.0f;
+      if (predators) away = flee(view, around, c_, &threat);
+      block->escape_budget[lane] = threat * c_.escape_acceleration;
       if (seeking) toward = seek_goal(view, way.way, c_);
       float(*request)[3][MotionBlock::kLanes] = block->request;
       for (int a = 0; a < 3; ++a) {

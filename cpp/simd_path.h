@@ -36,7 +36,8 @@ struct Kernels {
   /// scene's requests are the caller's).
   void (*steer)(MotionBlock* block, int count, const Coefficients& c);
   /// Reynolds' prioritised allocation of the requests of the first `count` fish of `block`
-  /// within max_acceleration (L/s^2) times each fish's length, into block->steering.
+  /// within max_acceleration plus each fish's escape budget (L/s^2) times its length, into
+  /// block->steering.
   void (*allocate)(MotionBlock* block, int count, float max_acceleration);
   /// Advances the first `count` fish of `block` by one substep of dt (s) (motion.h);
   /// `smoothing` is 1 - exp(-dt / turn_smoothing).

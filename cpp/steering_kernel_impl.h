@@ -134,13 +134,18 @@ void steer_impl(MotionBlock* block, int count, const Coefficients& c) {
 }
 
 // Reynolds' prioritised allocation: the requests in order, each whole while the budget lasts,
-// the first that does not fit scaled to what is left, the rest dropped.
+// the first that does not fit scaled to what is left, the rest dropped. The budget is
+// (max_acceleration + escape_budget) l, but the escape budget is the flee request's alone: what
+// of it the flee request has not used is taken off before the requests after it, which so
+// get no more than max_acceleration allows (a fleeing fish does not school harder).
 void allocate_impl(MotionBlock* block, int count, float max_acceleration) {
   MotionBlock& b = *block;
   const F8 zero = splat(0.0f);
   for (int at = 0; at < count; at += 8) {
     V3 total{zero, zero, zero};
-    F8 left = splat(max_acceleration) * load(b.length + at);
+    const F8 l = load(b.length + at);
+    const F8 escape = load(b.escape_budget + at) * l;
+    F8 left = (splat(max_acceleration) + load(b.escape_budget + at)) * l;
     M8 done = zero < zero;  // no lane yet
     for (int r = 0; r < MotionBlock::kRequests; ++r) {
       const V3 request = load3(b.request[r], at);
@@ -150,6 +155,10 @@ void allocate_impl(MotionBlock* block, int count, float max_acceleration) {
       total = select(fits, total + request, select(cut, total + (left / magnitude) * request, total));
       left = select(fits, left - magnitude, left);
       done = done | cut;
+      if (r == MotionBlock::kFlee) {
+        const F8 unused = max(zero, escape - select(fits, magnitude, zero));
+        left = select(escape > zero, max(zero, left - unused), left);
+      }
     }
     store3(b.steering, at, total);
   }

@@ -110,8 +110,9 @@ glm::vec3 mesh_push(const FishView& fish, const Surroundings& s, const Coefficie
   return push;
 }
 
-glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& c) {
+glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& c, float* most_threat) {
   glm::vec3 total(0.0f);
+  *most_threat = 0.0f;
   const float reaction = c.predator_reaction_distance * fish.length;
   for (const Predator& p : s.predators) {
     const glm::vec3 away = fish.position - p.position;
@@ -120,6 +121,7 @@ glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& 
     // 1 at its surface.
     const float threat = std::clamp(1.0f - (distance - p.radius) / reaction, 0.0f, 1.0f);
     if (threat <= 0.0f || distance <= 0.0f) continue;
+    *most_threat = std::max(*most_threat, threat);
     // Escape heading. Away from the predator; a fish ahead of the predator's path flees mostly
     // sideways, out of the path (the fountain effect, Hall et al. 1986): the part of `away`
     // along the predator's motion is weighted down to a third, so the school splits ahead of
@@ -136,10 +138,25 @@ glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& 
       }
     }
     // Startle: propulsion raised so that speed heads for burst speed, U' = gamma (U_burst -
-    // U_cruise) more along the heading at full threat; and a turn toward the escape heading
-    // at flee_rate, as the head-axis term turns toward the best heading.
+    // U_cruise) more along the heading at full threat, which holds a fish at burst speed
+    // against its drag; and a fast start (Domenici & Blake 1997: an escape reaches its top
+    // speed within about 0.1 s, at 40 - 250 m/s^2, hundreds of body lengths a second squared),
+    // escape_acceleration at cruise speed, falling linearly to nothing at burst speed, so
+    // that speed relaxes to burst speed on the time scale (U_burst - U_cruise) / a_escape
+    // (0.04 s by default). A C-start turns the body first and strokes after (Domenici & Blake:
+    // stage 1, the turn, then stage 2, the push): the fast start is weighted by how far the
+    // fish already heads along its escape, cos of the angle between them, none while it still
+    // faces the threat side. All the fish near a predator that strikes dart off at once, each
+    // away from it: the flash expansion (Pitcher & Parrish 1993). The turn toward the escape
+    // heading is at flee_rate, as the head-axis term turns toward the best heading.
     const glm::vec3 turn = (c.flee_rate * std::max(fish.speed, fish.cruise_speed)) * (escape - fish.heading);
-    const glm::vec3 startle = (c.drag * (c.burst_speed - c.cruise_speed) * fish.length) * fish.heading;
+    const float burst = c.burst_speed * fish.length;  // m/s
+    const float shortfall = std::max(0.0f, burst - fish.speed) / ((c.burst_speed - c.cruise_speed) * fish.length);
+    const float facing = std::max(0.0f, glm::dot(fish.heading, escape));
+    const float fast_start =
+        c.burst_speed > c.cruise_speed ? c.escape_acceleration * std::min(shortfall, 1.0f) * facing : 0.0f;
+    const glm::vec3 startle =
+        (c.drag * (c.burst_speed - c.cruise_speed) * fish.length + fast_start * fish.length) * fish.heading;
     total += threat * (turn + startle);
   }
   return total;

@@ -30,7 +30,9 @@ and the figures measured are in docs/presets.md; in short (P polarization, M mil
   level (``threat_memory``) shortens the spacing (``threat_compaction``) and strengthens the
   pulls that hold the school together and in place (``threat_cohesion``). No alignment, so
   the ball does not swim off or polarize; no fish comes closer to the predator than
-  ``min_approach`` (Pitcher & Wyche 1983).
+  ``min_approach`` (Pitcher & Wyche 1983). No fast start (``escape_acceleration`` 0): a ball
+  herded by a predator close round it holds; with the default fast start each of the
+  predator's passes flashes it open (a tight ball for 72 - 77 % of the time, not 89 - 100 %).
 """
 
 from __future__ import annotations
@@ -57,7 +59,7 @@ _PRESETS = {
         _RANDOM_START, alignment=0.0, optimal_distance=0.8, collision_distance=0.3, attraction=2.0,
         anchoring=0.5, centring=1.0, centring_slack=1.0, avoidance=60.0, wander=1.0,
         predator_reaction_distance=3.0, min_approach=1.0, flee_rate=8.0, burst_speed=8.0,
-        threat_compaction=0.25, threat_cohesion=9.0, threat_memory=5.0),
+        escape_acceleration=0.0, threat_compaction=0.25, threat_cohesion=9.0, threat_memory=5.0),
 }
 
 #: The preset names, in the order a menu lists them.
