@@ -273,24 +273,25 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
     }
     const int mask = bits(candidate);
     const auto pack = pack_permutation(mask);
-    float* c[kCFields];
-    for (int field = 0; field < kCFields; ++field) c[field] = k.c[field] + k.n;
-    pack_store(c[kCx], dx, pack);
-    pack_store(c[kCy], dy, pack);
-    pack_store(c[kCz], dz, pack);
-    pack_store(c[kClx], dx + cx, pack);
-    pack_store(c[kCly], dy + cy, pack);
-    pack_store(c[kClz], dz + cz, pack);
-    pack_store(c[kChx], hjx, pack);
-    pack_store(c[kChy], hjy, pack);
-    pack_store(c[kChz], hjz, pack);
-    pack_store(c[kCl], lj, pack);
-    pack_store(c[kCd], d, pack);
-    pack_store(c[kCix], hix, pack);
-    pack_store(c[kCiy], hiy, pack);
-    pack_store(c[kCiz], hiz, pack);
-    pack_store(c[kCli], li, pack);
-    pack_store(c[kCpersonal], li_personal, pack);
+    // One base and fixed offsets: the fields are rows of one array.
+    float* const c = &k.c[0][0] + k.n;
+    constexpr int row = kContactCapacity + kLanes;
+    pack_store(c + kCx * row, dx, pack);
+    pack_store(c + kCy * row, dy, pack);
+    pack_store(c + kCz * row, dz, pack);
+    pack_store(c + kClx * row, dx + cx, pack);
+    pack_store(c + kCly * row, dy + cy, pack);
+    pack_store(c + kClz * row, dz + cz, pack);
+    pack_store(c + kChx * row, hjx, pack);
+    pack_store(c + kChy * row, hjy, pack);
+    pack_store(c + kChz * row, hjz, pack);
+    pack_store(c + kCl * row, lj, pack);
+    pack_store(c + kCd * row, d, pack);
+    pack_store(c + kCix * row, hix, pack);
+    pack_store(c + kCiy * row, hiy, pack);
+    pack_store(c + kCiz * row, hiz, pack);
+    pack_store(c + kCli * row, li, pack);
+    pack_store(c + kCpersonal * row, li_personal, pack);
     for (int l = 0; l < kLanes; ++l) k.owner[k.n + l] = owner;
     k.n += __builtin_popcount(mask);
   }
