@@ -42,7 +42,7 @@ struct MotionBlock {
   alignas(32) float visible[kLanes];        // a count, exact in float
   alignas(32) float sensed[kLanes];         // a count, exact in float
   // Where the fish's centring force starts: the school's centre and, lane by lane, the radius
-  // (m) within which the force is slack (School::centring_view: infinite for a fish that an
+  // (m) within which the force is slack (School::centring_slack: infinite for a fish that an
   // obstacle hides the centre from).
   float centre[3];  // m
   alignas(32) float centring_slack[kLanes];

@@ -176,8 +176,8 @@ SchoolExtent School::extent() const {
   return e;
 }
 
-SchoolExtent School::centring_view(const glm::vec3& position, int visible, const SchoolExtent& school,
-                                   const Surroundings& around) {
+float School::centring_slack(const glm::vec3& position, int visible, const SchoolExtent& school,
+                             const Surroundings& around) {
   // The centring force g pulls toward the centroid in a straight line; a school split by an
   // obstacle has its centroid in or behind the obstacle, and g then holds each part against
   // the wall between them (measured: in the U cove, half a school pinned to the cove's inside
@@ -187,21 +187,19 @@ SchoolExtent School::centring_view(const glm::vec3& position, int visible, const
   // lost, and g is what brings it back (along the wall, by collide and slide); without it a
   // straggler left behind the cove when the school had arrived swam off for good. One ray, and
   // only for a fish that g pulls at all (outside the slack radius) in a school among obstacles.
-  if (!around.obstacles || visible == 0) return school;
+  if (!around.obstacles || visible == 0) return school.radius;
   const glm::vec3 inward = school.centre - position;
-  if (!(glm::dot(inward, inward) > school.radius * school.radius)) return school;
+  if (!(glm::dot(inward, inward) > school.radius * school.radius)) return school.radius;
   float t = 0.0f;
   glm::vec3 normal;
-  if (!around.obstacles->first_hit(position, school.centre, &t, &normal)) return school;
-  SchoolExtent unseen = school;
-  unseen.radius = std::numeric_limits<float>::infinity();
-  return unseen;
+  if (!around.obstacles->first_hit(position, school.centre, &t, &normal)) return school.radius;
+  return std::numeric_limits<float>::infinity();
 }
 
 void School::set_lane(MotionBlock* block, int lane, int i, const NeighbourSums& senses, const SchoolExtent& school,
                       const Surroundings& around, float noise_u1, float noise_u2) const {
   block->set(lane, state_[i], traits_[i], senses, noise_u1, noise_u2);
-  block->centring_slack[lane] = centring_view(state_[i].position, senses.visible, school, around).radius;
+  block->centring_slack[lane] = centring_slack(state_[i].position, senses.visible, school, around);
 }
 
 void School::steer_block(MotionBlock* block, int count, const int* fish, const Surroundings& around) const {
@@ -223,11 +221,11 @@ void School::steer_block(MotionBlock* block, int count, const int* fish, const S
       if (predators) away = flee(view, around, c_, &threat);
       block->escape_budget[lane] = threat * c_.escape_acceleration;
       if (seeking) toward = seek_goal(view, way.way, c_);
-      float(*request)[3][MotionBlock::kLanes] = block->request;
+      float(*request)[3][MotionBlock::kLanes] = block->request;  // flee and goal: zero from the kernel
       for (int a = 0; a < 3; ++a) {
         if (meshes) request[MotionBlock::kBoundary][a][lane] += push[a];
-        request[MotionBlock::kFlee][a][lane] = away[a];
-        request[MotionBlock::kGoal][a][lane] = toward[a];
+        if (predators) request[MotionBlock::kFlee][a][lane] = away[a];
+        if (seeking) request[MotionBlock::kGoal][a][lane] = toward[a];
       }
     }
   }

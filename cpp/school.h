@@ -109,13 +109,14 @@ class School {
   // indices: the school's requests, the scene's, and the allocation (motion_block.h).
   void steer_block(MotionBlock* block, int count, const int* fish, const Surroundings& around) const;
   // Sets lane `lane` of `block` for fish i, with what it senses and its noise uniforms, and
-  // the radius inside which the centring force leaves it alone (centring_view).
+  // the radius inside which the centring force leaves it alone (centring_slack).
   void set_lane(MotionBlock* block, int lane, int i, const NeighbourSums& senses, const SchoolExtent& school,
                 const Surroundings& around, float noise_u1, float noise_u2) const;
-  // The school as the centring force of a fish at `position`, which sees `visible` neighbours,
-  // sees it: unchanged, unless an obstacle hides the centroid from a fish with neighbours.
-  static SchoolExtent centring_view(const glm::vec3& position, int visible, const SchoolExtent& school,
-                                    const Surroundings& around);
+  // The radius (m) inside which the centring force leaves a fish at `position`, which sees
+  // `visible` neighbours, alone: the school's, or infinite if an obstacle hides the centroid
+  // from a fish with neighbours.
+  static float centring_slack(const glm::vec3& position, int visible, const SchoolExtent& school,
+                              const Surroundings& around);
   void substep(float dt);
   void prefetch_fish(int fish) const;
   // A fresh grid and snapshot of the positions now, for queries from outside the step.
