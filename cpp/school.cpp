@@ -273,7 +273,7 @@ const NavigationField* School::navigation_for(const glm::vec3& target, const glm
   return field_.swept() ? &field_ : nullptr;
 }
 
-void School::prefetch_fish(int i) const {
+void School::prefetch_fish(int i, bool constrained) const {
   const auto ends = [](const void* p, std::size_t size, int write) {
     const char* c = static_cast<const char*>(p);
     if (write) {
@@ -286,7 +286,8 @@ void School::prefetch_fish(int i) const {
   };
   ends(&state_[i], sizeof(Kinematics), 0);
   ends(&traits_[i], sizeof(FishTraits), 0);
-  ends(&step_start_[i], sizeof(glm::vec3), 0);
+  ends(&wander_keys_[i], sizeof(std::uint64_t), 0);
+  if (constrained) ends(&step_start_[i], sizeof(glm::vec3), 0);
   ends(&next_[i], sizeof(Kinematics), 1);
 }
 
@@ -324,7 +325,7 @@ void School::substep(float dt) {
         const int s = s0 + lane;
         // Slots are in grid order, the state in fish order: ask for a later fish's state ahead
         // of time, or a big school waits on memory (a fifth of a step at 100,000 fish).
-        if (s + kPrefetchAhead < end) prefetch_fish(order[s + kPrefetchAhead]);
+        if (s + kPrefetchAhead < end) prefetch_fish(order[s + kPrefetchAhead], constrained);
         const int i = order[s];
         // Without wander, u1 = 1: no noise (r = 0).
         const UniformPair u = wander ? box_muller_uniforms_from_key(wander_keys_[i], counter) : UniformPair{1.0f, 0.0f};

@@ -118,7 +118,9 @@ class School {
   static float centring_slack(const glm::vec3& position, int visible, const SchoolExtent& school,
                               const Surroundings& around);
   void substep(float dt);
-  void prefetch_fish(int fish) const;
+  // Asks for what the step reads and writes of `fish` (step_start_ only if the move is
+  // constrained) ahead of time.
+  void prefetch_fish(int fish, bool constrained) const;
   // A fresh grid and snapshot of the positions now, for queries from outside the step.
   void build_probe(float cell_size) const;
   SchoolExtent extent() const;
