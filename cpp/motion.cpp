@@ -10,17 +10,11 @@
 
 namespace shoal {
 
-namespace {
-
-// Unit vector to the fish's left, horizontal, for a heading that is not vertical (the pitch
-// limit keeps it so).
 glm::vec3 left_of(const glm::vec3& heading) {
   const glm::vec3 left(-heading.y, heading.x, 0.0f);  // z_hat x heading
   const float n = glm::length(left);
   return n > 1e-6f ? left / n : glm::vec3(0.0f, 1.0f, 0.0f);
 }
-
-}  // namespace
 
 float tail_beat_frequency(float speed, const FishTraits& fish, const Coefficients& c) {
   const float f = speed / (fish.swimming_number * fish.length);

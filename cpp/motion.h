@@ -30,6 +30,11 @@ struct FishTraits {
   float swimming_number;  // Nagai's Sw = U / (f l)
 };
 
+/// Unit vector to the fish's left, horizontal, for a heading that is not vertical (the pitch
+/// limit keeps it so); (0, 1, 0) for one that is. The kernels' left_of (motion_kernel_impl.h)
+/// does the same operations eight fish at a time.
+glm::vec3 left_of(const glm::vec3& heading);
+
 /// Tail-beat frequency (Hz) from Nagai's swimming number: Sw = U / (f l), so f = U / (Sw l),
 /// clamped to the physiological range.
 float tail_beat_frequency(float speed, const FishTraits& fish, const Coefficients& c);

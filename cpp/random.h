@@ -36,18 +36,15 @@ inline double random_uniform(std::uint64_t seed, std::uint64_t stream, std::uint
   return uniform_from_key(stream_key(seed, stream), counter);
 }
 
-/// Two uniform floats of 24 bits from two consecutive counters (counter and counter + 1), for
-/// Box-Muller in float: u1 in (0, 1], whose logarithm is finite, and u2 in [0, 1). Exact: a
-/// 24-bit integer times 2^-24, and one minus it.
+/// Two uniform floats of 24 bits from two consecutive counters (counter and counter + 1) of a
+/// stream's key (stream_key), for Box-Muller in float: u1 in (0, 1], whose logarithm is
+/// finite, and u2 in [0, 1). Exact: a 24-bit integer times 2^-24, and one minus it.
 struct UniformPair {
   float u1, u2;
 };
 inline UniformPair box_muller_uniforms_from_key(std::uint64_t key, std::uint64_t counter) {
   const auto bits24 = [key](std::uint64_t k) { return float(mix64(key ^ (k * 0x8cb92ba72f3d8dd7ULL)) >> 40); };
   return {1.0f - bits24(counter) * 0x1.0p-24f, bits24(counter + 1) * 0x1.0p-24f};
-}
-inline UniformPair random_box_muller_uniforms(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter) {
-  return box_muller_uniforms_from_key(stream_key(seed, stream), counter);
 }
 
 /// One standard normal by Box-Muller from two consecutive counters (counter and counter + 1):

@@ -6,15 +6,11 @@
 #include <array>
 #include <cmath>
 
+#include "motion.h"  // left_of
+
 namespace shoal {
 
 namespace {
-
-glm::vec3 left_of(const glm::vec3& h) {
-  const glm::vec3 left(-h.y, h.x, 0.0f);
-  const float n = glm::length(left);
-  return n > 1e-6f ? left / n : glm::vec3(0.0f, 1.0f, 0.0f);
-}
 
 // Which way to turn from a surface ahead: fans of whiskers to the left, right, up and down of
 // the heading, at 15, 25, ... 85 degrees, each reaching as far ahead as the probe; the turn is
@@ -150,11 +146,13 @@ glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& 
     // away from it: the flash expansion (Pitcher & Parrish 1993). The turn toward the escape
     // heading is at flee_rate, as the head-axis term turns toward the best heading.
     const glm::vec3 turn = (c.flee_rate * std::max(fish.speed, fish.cruise_speed)) * (escape - fish.heading);
-    const float burst = c.burst_speed * fish.length;  // m/s
-    const float shortfall = std::max(0.0f, burst - fish.speed) / ((c.burst_speed - c.cruise_speed) * fish.length);
-    const float facing = std::max(0.0f, glm::dot(fish.heading, escape));
-    const float fast_start =
-        c.burst_speed > c.cruise_speed ? c.escape_acceleration * std::min(shortfall, 1.0f) * facing : 0.0f;
+    float fast_start = 0.0f;  // L/s^2
+    if (c.burst_speed > c.cruise_speed) {
+      const float shortfall = std::max(0.0f, c.burst_speed * fish.length - fish.speed) /
+                              ((c.burst_speed - c.cruise_speed) * fish.length);
+      const float facing = std::max(0.0f, glm::dot(fish.heading, escape));
+      fast_start = c.escape_acceleration * std::min(shortfall, 1.0f) * facing;
+    }
     const glm::vec3 startle =
         (c.drag * (c.burst_speed - c.cruise_speed) * fish.length + fast_start * fish.length) * fish.heading;
     total += threat * (turn + startle);

@@ -35,7 +35,7 @@ def random_uniform(seed: int, stream: int, counter: int) -> float:
 
 
 def random_box_muller_normals(seed: int, stream: int, counter: int) -> tuple:
-    """The heading noise: Box-Muller from two 24-bit uniforms (random_box_muller_uniforms)."""
+    """The heading noise: Box-Muller from two 24-bit uniforms (box_muller_uniforms_from_key)."""
     u1 = 1.0 - (random_bits(seed, stream, counter) >> 40) * 2.0**-24
     u2 = (random_bits(seed, stream, counter + 1) >> 40) * 2.0**-24
     r = np.sqrt(-2.0 * np.log(u1))
