@@ -71,6 +71,10 @@ glm::vec3 NavigationField::centre(int i, int j, int k) const {
   return lo_ + cell_ * glm::vec3(float(i) + 0.5f, float(j) + 0.5f, float(k) + 0.5f);
 }
 
+void NavigationField::cell_of(const glm::vec3& p, int ijk[3]) const {
+  for (int a = 0; a < 3; ++a) ijk[a] = std::min(dims_[a] - 1, int((p[a] - lo_[a]) / cell_));
+}
+
 bool NavigationField::covers(const glm::vec3& p, float cells) const {
   if (!laid_out()) return false;
   for (int a = 0; a < 3; ++a) {
@@ -178,7 +182,7 @@ bool NavigationField::sweep(const glm::vec3& target, float max_pitch) {
 float NavigationField::distance(const glm::vec3& p) const {
   if (!swept_ || !covers(p)) return kInfinity;
   int ijk[3];
-  for (int a = 0; a < 3; ++a) ijk[a] = std::min(dims_[a] - 1, int((p[a] - lo_[a]) / cell_));
+  cell_of(p, ijk);
   return distance_[index(ijk[0], ijk[1], ijk[2])];
 }
 
@@ -187,7 +191,7 @@ int NavigationField::entry_cell(const glm::vec3& p) const {
   // down the field. The best few are tried in that order for a sight line from p (a fish beside
   // a thin wall may be next to cells on its far side).
   int ijk[3];
-  for (int a = 0; a < 3; ++a) ijk[a] = std::min(dims_[a] - 1, int((p[a] - lo_[a]) / cell_));
+  cell_of(p, ijk);
   std::pair<float, int> candidates[27];
   int n = 0;
   for (int dk = -1; dk <= 1; ++dk) {

@@ -87,6 +87,8 @@ class NavigationField {
 
  private:
   int index(int i, int j, int k) const { return (k * dims_[1] + j) * dims_[0] + i; }
+  // The lattice index of the cell holding p, which the lattice covers.
+  void cell_of(const glm::vec3& p, int ijk[3]) const;
   float edge_cost(const glm::vec3& d) const;
   void seed(const glm::vec3& target);
   // The reached cell next to p with the shortest way on through it, that p sees; -1 if none.
