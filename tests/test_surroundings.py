@@ -135,7 +135,7 @@ def test_no_fish_crosses_a_concave_obstacle_in_a_long_run():
 def test_school_finds_a_goal_behind_a_long_wall():
     # A wall 6 m wide and 2 m high across the way, the goal 3 m behind it: three times as wide
     # as the school, so the straight line stays blocked until the school is nearly at an end.
-    # Measured over seeds 0 - 15: every school had its centre at the goal after 27 - 29 s. (By
+    # Measured over seeds 0 - 15: every school had its centre at the goal after 26 - 29 s. (By
     # the local rules alone, 7 schools of 24 got there within a minute; the rest stayed at the
     # wall.)
     v, t = meshes.box((1.0, -3.0, -1.0), (1.15, 3.0, 1.0))
