@@ -389,18 +389,22 @@ inline void sense_from_list(const NeighbourData& data, int slot, const Self& f, 
   out[owner].sensed = base + n;
 }
 
-// The slots within `radius` (m) of slot `slot`'s position (all but those at distance zero), in
-// the grid's row order, into out[0, capacity); returns how many there are. All were written
-// if that count plus kLanes is at most `capacity`; if not, the caller makes room and asks again.
-int list_neighbours_impl(const NeighbourData& data, int slot, float radius, int* out, int capacity) {
+// The slots j within radius + skin[j] (m) of slot `slot`'s position (all but those at distance
+// zero), in the grid's row order, into out[0, capacity); returns how many there are. The grid is
+// scanned to radius + max_skin (max_skin >= every skin[j]; skin readable kSnapshotPadding past
+// the last slot). All were written if that count plus kLanes is at most `capacity`; if not, the
+// caller makes room and asks again.
+int list_neighbours_impl(const NeighbourData& data, int slot, float radius, const float* skin, float max_skin,
+                         int* out, int capacity) {
   const float p[3] = {data.x[slot], data.y[slot], data.z[slot]};
   const F8 px = splat(p[0]), py = splat(p[1]), pz = splat(p[2]);
-  const F8 radius2 = splat(radius * radius);
+  const F8 own = splat(radius);
   int n = 0;
-  grid_for_each_run(data.grid, p, radius, [&](int begin, int end) {
+  grid_for_each_run(data.grid, p, radius + max_skin, [&](int begin, int end) {
     for (int j0 = begin; j0 < end; j0 += kLanes) {
+      const F8 reach = own + load(skin + j0);
       const int mask = within_range(load(data.x + j0) - px, load(data.y + j0) - py, load(data.z + j0) - pz,
-                                    radius2, end - j0);
+                                    reach * reach, end - j0);
       if (n + kLanes <= capacity) pack_store_index(out + n, j0, pack_permutation(mask));
       n += __builtin_popcount(mask);
     }

@@ -39,9 +39,9 @@ void fill_snapshot(const std::vector<int>& order, const std::vector<Kinematics>&
 }
 
 void NeighbourLists::update(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits,
-                            float max_length, float skin, const Coefficients& c, ThreadPool& pool) {
-  if (!valid_ || skin != skin_ || int(built_at_.size()) != int(state.size()) || moved_beyond_skin(state)) {
-    skin_ = skin;
+                            float max_length, const SkinRule& skin, const Coefficients& c, ThreadPool& pool) {
+  if (!valid_ || skin != rule_ || int(built_at_.size()) != int(state.size()) || moved_beyond_skin(state)) {
+    rule_ = skin;
     rebuild(state, traits, max_length, c, pool);
   } else {
     fill_snapshot(grid_.order(), state, traits, &snapshot_);
@@ -49,23 +49,41 @@ void NeighbourLists::update(const std::vector<Kinematics>& state, const std::vec
 }
 
 bool NeighbourLists::moved_beyond_skin(const std::vector<Kinematics>& state) const {
-  // Half the skin, less a thousandth of it: far more than the rounding of the distance tests.
-  const float limit = 0.4995f * skin_;
-  const float limit2 = limit * limit;
-  float worst2 = 0.0f;
+  bool beyond = false;
   for (std::size_t i = 0; i < state.size(); ++i) {
     const glm::vec3 moved = state[i].position - built_at_[i];
-    worst2 = std::max(worst2, glm::dot(moved, moved));
+    // The skin less a thousandth of it: far more than the rounding of the distance tests.
+    const float limit = 0.999f * skin_[i];
+    beyond |= !(glm::dot(moved, moved) <= limit * limit);  // NaN rebuilds too
   }
-  return !(worst2 <= limit2);  // NaN rebuilds too
+  return beyond;
+}
+
+void NeighbourLists::set_skins(const std::vector<Kinematics>& state) {
+  const int n = int(state.size());
+  skin_.resize(n);
+  max_skin_ = 0.0f;
+  for (int i = 0; i < n; ++i) {
+    const float s = rule_.base + rule_.time * state[i].speed;
+    skin_[i] = s >= rule_.base ? std::min(s, rule_.most) : rule_.base;  // NaN: the base
+    max_skin_ = std::max(max_skin_, skin_[i]);
+  }
 }
 
 void NeighbourLists::rebuild(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits,
                              float max_length, const Coefficients& c, ThreadPool& pool) {
   const int n = int(state.size());
+  set_skins(state);
+  // Grid cells as wide as a typical list's reach, R_max + 2 mean skin: the few fast fish's wider
+  // reach spans more cells.
+  double sum = 0.0;
+  for (float s : skin_) sum += s;
+  const float mean_skin = n > 0 ? float(sum / n) : 0.0f;
   grid_.build(&state[0].position.x, int(sizeof(Kinematics) / sizeof(float)), n,
-              c.perception_radius * max_length + skin_);
+              c.perception_radius * max_length + 2.0f * mean_skin);
   fill_snapshot(grid_.order(), state, traits, &snapshot_);
+  slot_skin_.assign(n + kSnapshotPadding, 0.0f);
+  for (int s = 0; s < n; ++s) slot_skin_[s] = skin_[grid_.order()[s]];
   const int blocks = (n + kListBlock - 1) / kListBlock;
   blocks_.resize(blocks);
   block_data_.resize(blocks);
@@ -92,11 +110,13 @@ void NeighbourLists::build_block(int block, const Coefficients& c) {
   int used = 0;
   const int end = std::min(n, (block + 1) * kListBlock);
   for (int s = block * kListBlock; s < end; ++s) {
-    const float radius = c.perception_radius * snapshot_.record[std::size_t(kRecordFloats) * s + kRecordLength] + skin_;
+    const float radius =
+        c.perception_radius * snapshot_.record[std::size_t(kRecordFloats) * s + kRecordLength] + slot_skin_[s];
     int found = 0;
     for (;;) {
       const int capacity = int(entries.size()) - used - kListPadding;
-      found = kernels().list_neighbours(data, s, radius, entries.data() + used, capacity);
+      found = kernels().list_neighbours(data, s, radius, slot_skin_.data(), max_skin_, entries.data() + used,
+                                        capacity);
       if (found + kListPadding <= capacity) break;
       entries.resize(std::max(2 * entries.size(), std::size_t(used) + found + 3 * kListPadding));
     }

@@ -1,19 +1,22 @@
 // Verlet neighbour lists: who each fish may sense, found through the grid once every few
 // substeps instead of every substep.
 //
-// Verlet (1967), as molecular dynamics codes do it: each fish's list holds every fish within
-// its perception radius plus a skin. While no fish has moved more than half the skin since the
-// lists were built, two fish within perception range now were within range plus skin then
-// (each moved at most half of it), so the list holds them: the kernel's distance test over
-// the list finds exactly the fish a scan of the grid would, and only the list is read. When
-// some fish has moved further the grid is rebuilt (counting sort, the fish data reordered into
-// cell order) and the lists with it. Between rebuilds the fish keep their slots, and the
-// snapshot is refreshed in that order.
+// Verlet (1967), as molecular dynamics codes do it, with a skin of each fish's own: fish i's list
+// holds every fish j within its perception radius R_i plus s_i + s_j at the rebuild. While every
+// fish has moved less than its own skin since, two fish within perception range now were within
+// R_i + s_i + s_j then (d_then <= d_now + |moved_i| + |moved_j|), so the list holds them: the
+// kernel's distance test over the list finds exactly the fish a scan of the grid would, and only
+// the list is read. A fish's skin is a fixed margin plus the distance it covers at its speed in
+// a set time, so fast fish get wide skins instead of every fish getting the fastest one's: a
+// school whose fastest fish swims three to five times its mean speed is rebuilt at the pace of
+// its typical fish. When some fish has moved further than its skin the grid is rebuilt (counting
+// sort, the fish data reordered into cell order) and the lists with it. Between rebuilds the fish
+// keep their slots, and the snapshot is refreshed in that order.
 //
-// Determinism: the rebuild test is a maximum over all fish, and a list depends on the
-// positions at its rebuild alone, so results do not depend on the thread count; only the
-// order of a fish's neighbours in its list (the grid's row order at the rebuild) can differ from
-// a fresh scan, which changes sums by rounding, never which fish are sensed.
+// Determinism: the rebuild test is over all fish, and a list depends on the state at its rebuild
+// alone, so results do not depend on the thread count; only the order of a fish's neighbours in
+// its list (the grid's row order at the rebuild) can differ from a fresh scan, which changes sums
+// by rounding, never which fish are sensed.
 #pragma once
 
 #include <cstdint>
@@ -32,14 +35,22 @@ namespace shoal {
 void fill_snapshot(const std::vector<int>& order, const std::vector<Kinematics>& state,
                    const std::vector<FishTraits>& traits, Snapshot* snapshot);
 
+/// How wide each fish's skin is: base + time x its speed at the rebuild, at most `most`.
+struct SkinRule {
+  float base = 0.0f;  // m
+  float time = 0.0f;  // s
+  float most = 0.0f;  // m
+  bool operator!=(const SkinRule& o) const { return base != o.base || time != o.time || most != o.most; }
+};
+
 class NeighbourLists {
  public:
   /// Makes the lists valid for the fish's positions now: rebuilds the grid and the lists if
-  /// they were never built, were invalidated, or some fish has moved more than half the skin
-  /// since; otherwise refreshes the snapshot. `skin` (m) is the margin past each fish's
-  /// perception radius (c.perception_radius times its length).
+  /// they were never built, were invalidated, the rule changed, or some fish has moved more
+  /// than its skin since; otherwise refreshes the snapshot. `skin` sets each fish's margin past
+  /// its perception radius (c.perception_radius times its length).
   void update(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits, float max_length,
-              float skin, const Coefficients& c, ThreadPool& pool);
+              const SkinRule& skin, const Coefficients& c, ThreadPool& pool);
   /// The next update rebuilds (after fish were moved from outside the step).
   void invalidate() { valid_ = false; }
 
@@ -57,6 +68,7 @@ class NeighbourLists {
   bool moved_beyond_skin(const std::vector<Kinematics>& state) const;
   void rebuild(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits, float max_length,
                const Coefficients& c, ThreadPool& pool);
+  void set_skins(const std::vector<Kinematics>& state);
   void build_block(int block, const Coefficients& c);
 
   UniformGrid grid_;
@@ -65,7 +77,10 @@ class NeighbourLists {
   std::vector<const int*> block_data_;
   std::vector<int> begin_, size_;        // per slot
   std::vector<glm::vec3> built_at_;     // per fish, m: its position at the last rebuild
-  float skin_ = 0.0f;
+  std::vector<float> skin_;             // per fish, m: its skin at the last rebuild
+  std::vector<float> slot_skin_;        // the same in slot order, padded for the kernel
+  float max_skin_ = 0.0f;               // m
+  SkinRule rule_;
   bool valid_ = false;
   std::uint64_t rebuilds_ = 0;
 };

@@ -18,11 +18,14 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kMaxStep = 60.0;  // s, longest single call to step()
-// The neighbour lists' skin past each fish's perception radius, in lengths of the longest
-// fish (neighbour_lists.h). Wider lists are longer to read every substep; narrower ones are
-// rebuilt more often. The fastest fish sets the pace: at 0.3 L a default school rebuilds every
-// 8 substeps at 100 fish, every 4 at 10,000; 0.15, 0.45 and 0.6 L were no faster at 10,000.
-constexpr float kListSkin = 0.3f;
+// Each fish's neighbour-list skin past its perception radius (neighbour_lists.h): a margin in
+// lengths of the longest fish plus the distance it swims at its speed in kListSkinTime. Wider
+// lists are longer to read every substep; narrower ones are rebuilt more often. A default school
+// rebuilds every 6 substeps at 10,000 fish and at 100,000 (every 4 and 3 with one skin of 0.3 L
+// for all, set by the fastest fish); base 0.03 - 0.08 L and time 0.04 - 0.06 s were all within
+// 3 % of each other.
+constexpr float kListSkinBase = 0.05f;  // L
+constexpr float kListSkinTime = 0.05f;  // s
 // How many slots ahead the step asks for a fish's state (School::prefetch_fish).
 constexpr int kPrefetchAhead = 8;
 
@@ -302,7 +305,8 @@ void School::substep(float dt) {
   }
   threat_ = next_threat(threat_, sensed, dt, calm_);
   c_ = under_threat(calm_, threat_);
-  lists_.update(state_, traits_, max_length_, kListSkin * max_length_, c_, *pool_);
+  lists_.update(state_, traits_, max_length_,
+                SkinRule{kListSkinBase * max_length_, kListSkinTime, c_.perception_radius * max_length_}, c_, *pool_);
   senses_.resize(count());
   const SchoolExtent school = extent();
   glm::vec3 target;
