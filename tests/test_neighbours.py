@@ -65,10 +65,10 @@ def sensed_by_brute_force(positions, lengths, perception_radius):
 
 @pytest.mark.parametrize("predator", [False, True])
 def test_each_step_senses_exactly_the_fish_brute_force_finds(predator):
-    # The step reads Verlet lists rebuilt only when some fish has moved half their skin
-    # (neighbour_lists.h): substep after substep, lists fresh and old, each fish senses exactly
-    # the fish within its perception radius. A predator through the school makes fish burst,
-    # and the lists go stale sooner.
+    # The step reads Verlet lists rebuilt only when some fish has moved further than its own
+    # skin, which is set by its speed at the rebuild (neighbour_lists.h): substep after substep,
+    # lists fresh and old, each fish senses exactly the fish within its perception radius. A
+    # predator through the school makes fish burst far past the speed their skins were set by.
     school = shoal.School(shoal.SchoolParams(count=1500, seed=5))
     school.advance(12, 24.0)
     if predator:
