@@ -23,6 +23,7 @@ add_library(shoal_core STATIC
   cpp/kernels_baseline.cpp
   cpp/motion.cpp
   cpp/navigation_field.cpp
+  cpp/nearest_neighbours.cpp
   cpp/neighbour_lists.cpp
   cpp/params.cpp
   cpp/school.cpp

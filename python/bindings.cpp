@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "navigation_field.h"
+#include "nearest_neighbours.h"
 #include "params.h"
 #include "school.h"
 #include "simd_path.h"
@@ -620,6 +621,23 @@ PYBIND11_MODULE(_core, m) {
         py::arg("goal_points") = py::none(), py::arg("goal_loop") = false, "Records `frames` frames; see shoal.simulate.");
 
   // SIMD path of the kernels (cpp/simd_path.h): results are the same bits on every path.
+  m.def(
+      "nearest_neighbour_distances",
+      [](py::array_t<double, py::array::c_style | py::array::forcecast> points) {
+        std::vector<py::ssize_t> got(points.shape(), points.shape() + points.ndim());
+        if (points.ndim() != 2 || points.shape(1) != 3) {
+          throw py::value_error("points must have shape (N, 3), got " + shape_text(got));
+        }
+        py::array_t<double> out(points.shape(0));
+        {
+          py::gil_scoped_release r;
+          shoal::nearest_neighbour_distances(points.data(), int(points.shape(0)), out.mutable_data());
+        }
+        return out;
+      },
+      py::arg("points"),
+      "Each point's distance to its nearest other point, (N,) float64 [m], exact (in double), through a "
+      "uniform grid in about O(N); points (N, 3) [m], N >= 2, finite. ValueError otherwise.");
   m.def("simd_path", [] { return std::string(shoal::kernels().name); },
         "The SIMD path the kernels run now: 'avx2' or 'baseline'.");
   m.def("simd_paths", &shoal::available_simd_paths, "The SIMD paths this CPU can run, baseline first.");

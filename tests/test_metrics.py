@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import shoal
 from shoal import metrics
@@ -35,6 +37,48 @@ def test_nearest_neighbour_distance_against_loops():
     np.testing.assert_allclose(metrics.nearest_neighbour_distance(np.stack([x, 2 * x])), [want, 2 * np.array(want)])
 
 
+def brute_force_nearest(x):
+    """The readable oracle: every pair, in float64."""
+    d2 = ((x[:, None, :] - x[None, :, :]) ** 2).sum(axis=-1)
+    np.fill_diagonal(d2, np.inf)
+    return np.sqrt(d2.min(axis=1))
+
+
+def point_sets():
+    rng = np.random.default_rng(3)
+    yield "uniform cube", rng.random((1500, 3))
+    yield "flattened gaussian", rng.normal(size=(1500, 3)) * [1.0, 0.1, 0.01]
+    yield "plane", np.c_[rng.random((800, 2)), np.zeros(800)]
+    yield "line", np.c_[rng.random(400), np.zeros((400, 2))]
+    yield "pairs at one place", np.repeat(rng.random((300, 3)), 2, axis=0)
+    yield "all at one place", np.zeros((6, 3)) + 7.5
+    yield "two", np.array([[0.0, 0, 0], [1, 2, 2]])
+    yield "far outlier", np.r_[rng.random((800, 3)), [[1e4, 5e3, -2e4]]]
+    yield "spread over six decades", rng.random((2000, 3)) ** 8 * 1e6  # a periodic grid
+    yield "not float32", rng.random((500, 3)) * 1e-3 + 1e3
+    school = shoal.School(shoal.SchoolParams(count=1000, seed=2))
+    school.advance(24)
+    yield "a school", school.positions
+
+
+@pytest.mark.parametrize("name, x", list(point_sets()), ids=[name for name, _ in point_sets()])
+def test_nearest_neighbour_distance_equals_brute_force(name, x):
+    # The grid search gives exactly what every pair gives, however the points are spread.
+    x = np.asarray(x, dtype=np.float64)
+    np.testing.assert_array_equal(metrics.nearest_neighbour_distance(x), brute_force_nearest(x))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(2, 300), st.floats(1e-3, 1e3), st.integers(0, 2**31 - 1), st.booleans())
+def test_nearest_neighbour_distance_equals_brute_force_on_lattices(n, scale, seed, lattice):
+    # Points on a coarse lattice (many ties and coincident points, where a grid search most
+    # easily stops too soon) or scattered, at scales from a millimetre to a kilometre.
+    rng = np.random.default_rng(seed)
+    x = rng.integers(-3, 4, size=(n, 3)) * scale if lattice else rng.normal(size=(n, 3)) * scale
+    x = x.astype(np.float64)
+    np.testing.assert_array_equal(metrics.nearest_neighbour_distance(x), brute_force_nearest(x))
+
+
 def test_metrics_reject_bad_input():
     with pytest.raises(ValueError, match=r"velocities must have shape \(N, 3\) or \(F, N, 3\), got \(4, 2\)"):
         metrics.polarization(np.zeros((4, 2)))
@@ -44,6 +88,13 @@ def test_metrics_reject_bad_input():
         metrics.polarization(np.full((3, 3), np.nan))
     with pytest.raises(ValueError, match="at least two fish"):
         metrics.nearest_neighbour_distance(np.zeros((1, 3)))
+    # The core function directly.
+    with pytest.raises(ValueError, match="at least two points, got 1"):
+        shoal._core.nearest_neighbour_distances(np.zeros((1, 3)))
+    with pytest.raises(ValueError, match=r"points must have shape \(N, 3\), got \(4, 2\)"):
+        shoal._core.nearest_neighbour_distances(np.zeros((4, 2)))
+    with pytest.raises(ValueError, match="point 1 has a coordinate that is not finite"):
+        shoal._core.nearest_neighbour_distances(np.array([[0.0, 0, 0], [1, np.inf, 1]]))
 
 
 def test_default_school_is_polarized():

@@ -6,7 +6,7 @@ the mean tail-beat frequency, and the time). They are kept on the school's colle
 custom property ``shoal_metrics`` (a group of float arrays, one value a frame, saved in the
 .blend), with ``frame`` (the frame each value belongs to) added, and their means as
 ``shoal_metrics_mean``. Everything here reads that property, so a reopened file can still
-export its metrics. Large schools get their metrics every k-th frame (see PAIR_BUDGET).
+export its metrics. Very large bakes get their metrics every k-th frame (see FISH_FRAME_BUDGET).
 """
 
 import dataclasses
@@ -33,19 +33,19 @@ SERIES = (
 )
 
 
-#: The core's nearest-neighbour distance is exact and brute force, O(count^2) a frame. Above
-#: this many fish-pair distances in all, the metrics are taken every k-th frame (k as small as
-#: keeps them under it: 1,000 fish x 250 frames gives every 10th frame), so that computing them
-#: never costs a large bake more than about a second.
-PAIR_BUDGET = 25_000_000
+#: The metrics cost about half a microsecond a fish and frame (the nearest-neighbour distance,
+#: exact through the core's grid, is most of it: 0.3 - 0.4 us). Above this many fish-frames in
+#: all they are taken every k-th frame (k as small as keeps them under it: 100,000 fish x 250
+#: frames gives every 3rd frame), so that computing them never costs a bake more than about
+#: five seconds; 1,000 fish x 250 frames, or 10,000 x 1,000, get every frame.
+FISH_FRAME_BUDGET = 10_000_000
 _PER_FRAME = ("positions", "velocities", "orientations", "bone_angles", "tail_beat_frequency",
               "phases")
 
 
 def stride(count, frames):
     """Every how many frames the metrics are taken for a school of ``count`` fish."""
-    pairs = float(count) * float(count) * float(frames)
-    return max(1, int(math.ceil(pairs / PAIR_BUDGET)))
+    return max(1, int(math.ceil(float(count) * float(frames) / FISH_FRAME_BUDGET)))
 
 
 def compute(trajectory):

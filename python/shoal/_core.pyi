@@ -166,6 +166,10 @@ class School:
     def steering(self) -> dict[str, np.ndarray]: ...
     def neighbours(self, i: int, radius: float) -> list[int]: ...
 
+def nearest_neighbour_distances(points: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    """Each point's distance to its nearest other point, (N,) float64 [m], exact, in about O(N)."""
+    ...
+
 def simulate(params: SchoolParams, frames: int, fps: float = 24.0, warmup: float = 0.0, threads: int = 0,
              obstacles: Optional[Obstacles] = None, container: Optional[Obstacles] = None,
              predator_paths: Optional[Float32Array] = None, predator_radii: Optional[Float32Array] = None,

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import _core
+
 
 def _frames(name: str, array: np.ndarray) -> np.ndarray:
     a = np.asarray(array, dtype=np.float64)
@@ -46,22 +48,15 @@ def milling(positions: np.ndarray, velocities: np.ndarray) -> np.ndarray | float
 def nearest_neighbour_distance(positions: np.ndarray) -> np.ndarray:
     """Each fish's distance to its nearest neighbour, m: shape (N,) or (F, N).
 
-    Exact, by brute force in blocks (O(N^2) time, O(N) memory per block): meant for analysis.
+    Exact, in double: through the core's uniform grid (cpp/nearest_neighbours.h), about O(N)
+    a frame, so taking it at every frame of a large bake is cheap.
     """
     x = _frames("positions", positions)
     if x.shape[-2] < 2:
         raise ValueError("nearest_neighbour_distance needs at least two fish")
     if x.ndim == 3:
-        return np.stack([nearest_neighbour_distance(frame) for frame in x])
-    n = x.shape[0]
-    out = np.empty(n)
-    block = max(1, 4_000_000 // n)
-    for start in range(0, n, block):
-        d2 = ((x[start:start + block, None, :] - x[None, :, :]) ** 2).sum(axis=-1)
-        rows = np.arange(start, min(start + block, n))
-        d2[rows - start, rows] = np.inf
-        out[start:start + block] = np.sqrt(d2.min(axis=1))
-    return out
+        return np.stack([_core.nearest_neighbour_distances(frame) for frame in x])
+    return _core.nearest_neighbour_distances(x)
 
 
 def over_time(trajectory) -> dict:

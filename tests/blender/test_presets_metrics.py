@@ -129,9 +129,10 @@ def test_metrics_can_be_left_out_and_large_schools_take_every_kth_frame(addon, c
     assert "shoal_metrics" not in bpy.data.collections["Shoal"]
     assert scene.shoal.store_metrics is False
     metrics = importlib.import_module(addon.__name__ + ".metrics")
-    assert metrics.stride(200, 250) == 1 and metrics.stride(1000, 250) == 10
-    # As a large school would be: 20 fish x 60 frames against a budget of 10,000 pairs.
-    monkeypatch.setattr(metrics, "PAIR_BUDGET", 10_000)
+    assert metrics.stride(1000, 250) == 1 and metrics.stride(10_000, 1000) == 1
+    assert metrics.stride(100_000, 250) == 3
+    # As a very large bake would be: 20 fish x 60 frames against a budget of 400 fish-frames.
+    monkeypatch.setattr(metrics, "FISH_FRAME_BUDGET", 400)
     k = metrics.stride(20, 60)
     assert k == 3
     traj = core.simulate(core.SchoolParams(count=20, seed=1), 60, fps=24.0)
