@@ -33,7 +33,7 @@ void ThreadPool::run_chunks() {
   }
 }
 
-void ThreadPool::parallel_for(int n, const std::function<void(int, int)>& body, int grain) {
+void ThreadPool::parallel_for(int n, RangeBody body, int grain) {
   if (workers_.empty() || n < 2) {
     if (n > 0) body(0, n);
     return;

@@ -5,18 +5,34 @@
 // threads come free, several per thread, so a thread slowed by denser neighbourhoods or by
 // another process on its core does not hold the others up; which thread runs which range
 // varies, so a body must give each index the same result whatever range it comes in. Threads
-// are created once, so stepping a school allocates nothing and starts no thread.
+// are created once and bodies are passed by reference (RangeBody), so stepping a school allocates
+// nothing and starts no thread (tests/test_allocations.py counts).
 #pragma once
 
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
-#include <functional>
 #include <mutex>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 namespace shoal {
+
+/// A callable body(begin, end), referred to, not owned: unlike std::function, making one never
+/// allocates, whatever the callable captures. It must outlive the call it is passed to.
+class RangeBody {
+ public:
+  template <class F, class = std::enable_if_t<!std::is_same<std::decay_t<F>, RangeBody>::value>>
+  RangeBody(F&& body)  // NOLINT: implicit, so a lambda can be passed as it is
+      : object_(const_cast<void*>(static_cast<const void*>(&body))),
+        call_([](void* o, int begin, int end) { (*static_cast<std::remove_reference_t<F>*>(o))(begin, end); }) {}
+  void operator()(int begin, int end) const { call_(object_, begin, end); }
+
+ private:
+  void* object_;
+  void (*call_)(void*, int, int);
+};
 
 class ThreadPool {
  public:
@@ -30,7 +46,7 @@ class ThreadPool {
 
   /// Runs body(begin, end) over [0, n) split into contiguous chunks of at least `grain`
   /// indices (the last may be shorter).
-  void parallel_for(int n, const std::function<void(int, int)>& body, int grain = 64);
+  void parallel_for(int n, RangeBody body, int grain = 64);
 
  private:
   void worker_loop();
@@ -40,7 +56,7 @@ class ThreadPool {
   std::mutex mutex_;
   std::condition_variable start_;
   std::condition_variable done_;
-  const std::function<void(int, int)>* body_ = nullptr;
+  const RangeBody* body_ = nullptr;
   int n_ = 0;
   int chunks_ = 0;
   std::atomic<int> next_chunk_{0};
