@@ -160,3 +160,38 @@ def test_a_big_school_keeps_its_spacing():
     d[d == 0] = np.inf
     nn = d.min(axis=1) / school.body_lengths[sample]
     assert 0.5 <= np.median(nn) <= 1.2
+
+
+@pytest.mark.parametrize("call", ["step", "advance", "simulate"])
+def test_the_gil_is_released_while_stepping(call):
+    # While one Python thread is inside the core, another keeps running Python: the other
+    # thread's loop leaves no gap of more than half the call's length. (Had the call held the
+    # GIL, that loop would stop for all of it, but for a switch interval at either end: checked
+    # with list.sort of three million shuffled ints, which holds it, leaving one gap of 99 %.)
+    import threading
+    import time
+
+    params = shoal.SchoolParams(count=5000, seed=1)
+    school = shoal.School(params, threads=1)
+    span = {}
+
+    def work():
+        span["start"] = time.perf_counter()
+        if call == "step":
+            school.step(1.0)
+        elif call == "advance":
+            school.advance(24, 24.0)
+        else:
+            shoal._core.simulate(params, 24, threads=1)
+        span["end"] = time.perf_counter()
+
+    worker = threading.Thread(target=work)
+    stamps = []
+    worker.start()
+    while worker.is_alive():
+        stamps.append(time.perf_counter())
+    worker.join()
+    start, end = span["start"], span["end"]
+    inside = [start] + [t for t in stamps if start < t < end] + [end]
+    assert end - start > 0.1  # a call long enough to tell
+    assert max(np.diff(inside)) < 0.5 * (end - start), (max(np.diff(inside)), end - start)
