@@ -59,26 +59,26 @@ bool NeighbourLists::moved_beyond_skin(const std::vector<Kinematics>& state) con
   return beyond;
 }
 
-void NeighbourLists::set_skins(const std::vector<Kinematics>& state) {
+float NeighbourLists::set_skins(const std::vector<Kinematics>& state) {
   const int n = int(state.size());
   skin_.resize(n);
   max_skin_ = 0.0f;
+  double sum = 0.0;
   for (int i = 0; i < n; ++i) {
     const float s = rule_.base + rule_.time * state[i].speed;
     skin_[i] = s >= rule_.base ? std::min(s, rule_.most) : rule_.base;  // NaN: the base
     max_skin_ = std::max(max_skin_, skin_[i]);
+    sum += skin_[i];
   }
+  return n > 0 ? float(sum / n) : 0.0f;
 }
 
 void NeighbourLists::rebuild(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits,
                              float max_length, const Coefficients& c, ThreadPool& pool) {
   const int n = int(state.size());
-  set_skins(state);
+  const float mean_skin = set_skins(state);
   // Grid cells as wide as a typical list's reach, R_max + 2 mean skin: the few fast fish's wider
   // reach spans more cells.
-  double sum = 0.0;
-  for (float s : skin_) sum += s;
-  const float mean_skin = n > 0 ? float(sum / n) : 0.0f;
   grid_.build(&state[0].position.x, int(sizeof(Kinematics) / sizeof(float)), n,
               c.perception_radius * max_length + 2.0f * mean_skin);
   fill_snapshot(grid_.order(), state, traits, &snapshot_);

@@ -68,7 +68,8 @@ class NeighbourLists {
   bool moved_beyond_skin(const std::vector<Kinematics>& state) const;
   void rebuild(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits, float max_length,
                const Coefficients& c, ThreadPool& pool);
-  void set_skins(const std::vector<Kinematics>& state);
+  /// Each fish's skin by the rule, and the widest; returns the mean (m).
+  float set_skins(const std::vector<Kinematics>& state);
   void build_block(int block, const Coefficients& c);
 
   UniformGrid grid_;
