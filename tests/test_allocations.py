@@ -1,6 +1,6 @@
 """Stepping a school allocates no memory (issue 4): malloc, calloc and realloc are counted.
 
-A small counting shim, compiled here with the C compiler the core was built with, is preloaded
+A small counting shim, compiled here with the system's C (or C++) compiler, is preloaded
 into a fresh Python (LD_PRELOAD) that steps schools in several scenes, with one thread and with
 two, through list rebuilds; the counts over the steps are compared with those over the same
 loop calling a function that does nothing.
@@ -111,7 +111,7 @@ PROBE = textwrap.dedent(r"""
 
 
 def compiler():
-    for name in (os.environ.get("CC"), "cc", "gcc", "clang"):
+    for name in (os.environ.get("CC"), "cc", "gcc", "clang", "g++", "c++"):  # g++ builds the core
         if name and shutil.which(name):
             return name
     return None
@@ -125,8 +125,8 @@ def counts(tmp_path_factory):
     folder = tmp_path_factory.mktemp("allocations")
     (folder / "count.c").write_text(SHIM)
     (folder / "probe.py").write_text(PROBE)
-    subprocess.run([cc, "-O2", "-shared", "-fPIC", "-o", str(folder / "count.so"), str(folder / "count.c"), "-ldl"],
-                   check=True)
+    subprocess.run([cc, "-O2", "-shared", "-fPIC", "-o", str(folder / "count.so"), "-x", "c", str(folder / "count.c"),
+                    "-ldl"], check=True)
     env = dict(os.environ, LD_PRELOAD=str(folder / "count.so"),
                PYTHONPATH=os.pathsep.join([os.path.dirname(os.path.dirname(shoal.__file__))] + sys.path))
     tests = os.path.dirname(os.path.abspath(__file__))
