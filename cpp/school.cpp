@@ -21,9 +21,9 @@ constexpr double kMaxStep = 60.0;  // s, longest single call to step()
 // Each fish's neighbour-list skin past its perception radius (neighbour_lists.h): a margin in
 // lengths of the longest fish plus the distance it swims at its speed in kListSkinTime. Wider
 // lists are longer to read every substep; narrower ones are rebuilt more often. A default school
-// rebuilds every 6 substeps at 10,000 fish and at 100,000 (every 4 and 3 with one skin of 0.3 L
-// for all, set by the fastest fish); base 0.03 - 0.08 L and time 0.04 - 0.06 s were all within
-// 3 % of each other.
+// rebuilds every 6 substeps at 10,000 fish and every 6 - 7 at 100,000 (every 4 and 3 with one
+// skin of 0.3 L for all, set by the fastest fish); base 0.03 - 0.08 L and time 0.04 - 0.06 s
+// were all within 3 % of each other.
 constexpr float kListSkinBase = 0.05f;  // L
 constexpr float kListSkinTime = 0.05f;  // s
 // How many slots ahead the step asks for a fish's state (School::prefetch_fish).
