@@ -3,11 +3,11 @@
 // frame.
 //
 // The points go into a uniform grid (uniform_grid.h) of cells about as wide as the mean spacing
-// over their bounding box. Each point's search visits the rings of cells round its own, ring k
-// being the cells k cells away in the farthest axis; every point in ring k + 1 or beyond is at
-// least k cell widths away (the point lies inside its own cell), so the search stops after ring
-// k once the nearest found is no farther than that (less a margin well above float rounding),
-// or once the rings have covered the whole grid.
+// over their bounding box. Each point's search walks the cells within a radius r of it
+// (grid_for_each_run), starting at one cell width and doubling: every point it did not visit is
+// farther than r, so the search stops once the nearest found is no farther than r (less a margin
+// well above float rounding). Each doubling visits the earlier cells again, at most a seventh
+// more work than visiting each once.
 #pragma once
 
 namespace shoal {
