@@ -15,8 +15,8 @@ namespace shoal {
 namespace {
 
 // Cell side (m): the mean spacing over the bounding box, cbrt(volume / count), so a cell holds
-// about one point on average and a point's nearest neighbour is mostly in its own ring of 27
-// cells. A box flat along some axis counts a thousandth of its longest side there, so flat and
+// about one point on average and a point's nearest neighbour is mostly found by the first walk,
+// within one cell width. A box flat along some axis counts a thousandth of its longest side there, so flat and
 // linear sets of points get cells about their spacing too; coincident points share one cell.
 float cell_side(const std::vector<float>& p, int count) {
   float lo[3], hi[3];
