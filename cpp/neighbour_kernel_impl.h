@@ -90,36 +90,57 @@ struct Scratch {
 // Closest approach between the two fish's straight body axes, each from the snout (kSnoutOffset
 // l ahead of the reference point) to the tail tip; Ericson, Real-Time Collision Detection
 // (2005), 5.1.9: the closest points of the two infinite lines, clamped to the segments in
-// turn. r = x_j - x_i. Returns the vector from fish i's closest point to fish j's, and s, how
-// far along fish i's axis (0 snout, 1 tail tip) its closest point lies. In double: for nearly
-// parallel fish the closest point is ill-conditioned, and in single precision it would wander
-// along the axis with rounding.
+// turn. In double: for nearly parallel fish the closest point is ill-conditioned, and in
+// single precision it would wander along the axis with rounding.
+//
+// Fish i's axis is p1 + s d1 (from its reference point), fish j's r + p2 + t d2, s and t in [0, 1].
+// What depends on the headings and lengths alone (AxisPair) is shared by the two positions
+// tried, now and kLookAhead on.
+struct AxisPair {
+  D4 p1[3], d1[3];  // fish i's snout and axis, from its reference point
+  D4 p2[3], d2[3];  // fish j's, from its own
+  D4 a, e, b, denom;
+  MD4 skew;  // not parallel: the infinite lines' closest points are defined
+};
+inline AxisPair axis_pair(const D4 hi[3], D4 li, const D4 hj[3], D4 lj) {
+  const D4 snout = splat_d(kSnoutOffset);
+  const D4 ki = snout * li, kj = snout * lj, mli = -li, mlj = -lj;
+  AxisPair q;
+  for (int k = 0; k < 3; ++k) {
+    q.p1[k] = ki * hi[k];
+    q.d1[k] = mli * hi[k];
+    q.p2[k] = kj * hj[k];
+    q.d2[k] = mlj * hj[k];
+  }
+  q.a = li * li;
+  q.e = lj * lj;
+  q.b = (q.d1[0] * q.d2[0] + q.d1[1] * q.d2[1]) + q.d1[2] * q.d2[2];
+  q.denom = q.a * q.e - q.b * q.b;  // >= 0; 0 when parallel
+  q.skew = q.denom > splat_d(1e-12) * q.a * q.e;
+  return q;
+}
+// r = x_j - x_i. Returns the vector from fish i's closest point to fish j's, and s, how far
+// along fish i's axis (0 snout, 1 tail tip) its closest point lies.
 struct AxisGap {
   D4 x, y, z, s;
 };
-inline AxisGap axis_gap(D4 rx, D4 ry, D4 rz, const D4 hi[3], D4 li, D4 hjx, D4 hjy, D4 hjz, D4 lj) {
-  const D4 snout = splat_d(kSnoutOffset);
+inline AxisGap axis_gap(const AxisPair& q, D4 rx, D4 ry, D4 rz) {
   const D4 zero = splat_d(0.0), one = splat_d(1.0);
-  const D4 ki = snout * li, kj = snout * lj, mli = -li, mlj = -lj;
-  const D4 p1x = ki * hi[0], p1y = ki * hi[1], p1z = ki * hi[2];
-  const D4 d1x = mli * hi[0], d1y = mli * hi[1], d1z = mli * hi[2];
-  const D4 p2x = rx + kj * hjx, p2y = ry + kj * hjy, p2z = rz + kj * hjz;
-  const D4 d2x = mlj * hjx, d2y = mlj * hjy, d2z = mlj * hjz;
-  const D4 wx = p1x - p2x, wy = p1y - p2y, wz = p1z - p2z;
-  const D4 a = li * li;
-  const D4 e = lj * lj;
-  const D4 b = (d1x * d2x + d1y * d2y) + d1z * d2z;
-  const D4 c = (d1x * wx + d1y * wy) + d1z * wz;
-  const D4 f = (d2x * wx + d2y * wy) + d2z * wz;
-  const D4 denom = a * e - b * b;  // >= 0; 0 when parallel
-  D4 s = select(denom > splat_d(1e-12) * a * e, clamp01((b * f - c * e) / denom), zero);
-  D4 t = (b * s + f) / e;
+  const D4 p2x = rx + q.p2[0], p2y = ry + q.p2[1], p2z = rz + q.p2[2];
+  const D4 wx = q.p1[0] - p2x, wy = q.p1[1] - p2y, wz = q.p1[2] - p2z;
+  const D4 c = (q.d1[0] * wx + q.d1[1] * wy) + q.d1[2] * wz;
+  const D4 f = (q.d2[0] * wx + q.d2[1] * wy) + q.d2[2] * wz;
+  D4 s = select(q.skew, clamp01((q.b * f - c * q.e) / q.denom), zero);
+  D4 t = (q.b * s + f) / q.e;
   const MD4 below = t < zero;
   const MD4 above = and_not(t > one, below);
-  s = select(below, clamp01((-c) / a), select(above, clamp01((b - c) / a), s));
+  // t clamped to an end: s again for that end, -c / a at t = 0 or (b - c) / a at t = 1, in
+  // one division.
+  const D4 end_s = clamp01(select(below, -c, q.b - c) / q.a);
+  s = select(below, end_s, select(above, end_s, s));
   t = select(below, zero, select(above, one, t));
-  return {(p2x + t * d2x) - (p1x + s * d1x), (p2y + t * d2y) - (p1y + s * d1y),
-          (p2z + t * d2z) - (p1z + s * d1z), s};
+  return {(p2x + t * q.d2[0]) - (q.p1[0] + s * q.d1[0]), (p2y + t * q.d2[1]) - (q.p1[1] + s * q.d1[1]),
+          (p2z + t * q.d2[2]) - (q.p1[2] + s * q.d1[2]), s};
 }
 
 // Stage C over the candidates gathered: closest points, then the pushes, eight at a time, each
@@ -134,13 +155,10 @@ inline void contacts(Contacts& k, NeighbourSums* out) {
   const D4 snout = splat_d(kSnoutOffset);
   for (int q = 0; q < padded; q += 4) {
     const D4 hi[3] = {load_d(k.c[kCix] + q), load_d(k.c[kCiy] + q), load_d(k.c[kCiz] + q)};
-    const D4 li = load_d(k.c[kCli] + q);
-    const D4 hjx = load_d(k.c[kChx] + q), hjy = load_d(k.c[kChy] + q), hjz = load_d(k.c[kChz] + q);
-    const D4 lj = load_d(k.c[kCl] + q);
-    const AxisGap now = axis_gap(load_d(k.c[kCx] + q), load_d(k.c[kCy] + q), load_d(k.c[kCz] + q), hi, li, hjx,
-                                 hjy, hjz, lj);
-    const AxisGap later = axis_gap(load_d(k.c[kClx] + q), load_d(k.c[kCly] + q), load_d(k.c[kClz] + q), hi, li,
-                                   hjx, hjy, hjz, lj);
+    const D4 hj[3] = {load_d(k.c[kChx] + q), load_d(k.c[kChy] + q), load_d(k.c[kChz] + q)};
+    const AxisPair pair = axis_pair(hi, load_d(k.c[kCli] + q), hj, load_d(k.c[kCl] + q));
+    const AxisGap now = axis_gap(pair, load_d(k.c[kCx] + q), load_d(k.c[kCy] + q), load_d(k.c[kCz] + q));
+    const AxisGap later = axis_gap(pair, load_d(k.c[kClx] + q), load_d(k.c[kCly] + q), load_d(k.c[kClz] + q));
     store_d(k.gap[kGx] + q, now.x);
     store_d(k.gap[kGy] + q, now.y);
     store_d(k.gap[kGz] + q, now.z);
@@ -250,26 +268,28 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
     // axes u are tried: along r, and across fish i's heading toward j (fish side by side). A
     // pair whose gap is sure to be at least the collision distance, by a margin far above
     // float rounding, is skipped: the closest-point test would find no push (this changes
-    // nothing in the results).
+    // nothing in the results). Both tests are taken times the length of the unnormalised axis
+    // (r, or q = r across h_i), which is positive, so they need no division; the second is
+    // squared, sep_q > threshold |q| as sep_q > 0 and sep_q^2 > threshold^2 |q|^2, so it needs
+    // no square root: off the chain of latencies that ends in the pack below.
     const F8 lj = rec[kRecordLength], sj = rec[kRecordSpeed];
     const F8 cx = look * (sj * hjx - si * hix), cy = look * (sj * hjy - si * hiy), cz = look * (sj * hjz - si * hiz);
     M8 candidate = valid;
     if (!data.exhaustive_contacts) {
-      const F8 ai = (hix * rx + hiy * ry) + hiz * rz;
-      const F8 aj = (hjx * rx + hjy * ry) + hjz * rz;
-      const F8 extent_i = li * max(ahead_tip * ai, behind_tip * ai);
+      const F8 aj = (hjx * dx + hjy * dy) + hjz * dz;  // times d
+      const F8 extent_i = li * max(ahead_tip * along, behind_tip * along);
       const F8 extent_j = lj * max(-(behind_tip * aj), -(ahead_tip * aj));
-      const F8 closing_u = (cx * rx + cy * ry) + cz * rz;
-      const F8 separation = (d + min(closing_u, zero)) - extent_i - extent_j;
+      const F8 closing_u = (cx * dx + cy * dy) + cz * dz;
+      const F8 separation = (d2 + min(closing_u, zero)) - extent_i - extent_j;  // times d
       const F8 qx = dx - along * hix, qy = dy - along * hiy, qz = dz - along * hiz;  // r across h_i
       const F8 q2 = (qx * qx + qy * qy) + qz * qz;
-      const F8 q = sqrt(q2);
       const F8 bj = (hjx * qx + hjy * qy) + hjz * qz;
       const F8 extent_q = lj * max(-(behind_tip * bj), -(ahead_tip * bj));
       const F8 closing_q = (cx * qx + cy * qy) + cz * qz;
-      const F8 separation_q = (q2 + min(closing_q, zero)) - extent_q;  // times q
+      const F8 separation_q = (q2 + min(closing_q, zero)) - extent_q;  // times |q|
       const F8 threshold = personal + relative * (((d + li) + lj) + look * (si + sj));
-      candidate = and_not(and_not(valid, separation > threshold), separation_q > threshold * q);
+      const M8 apart_q = (separation_q > zero) & (separation_q * separation_q > (threshold * threshold) * q2);
+      candidate = and_not(and_not(valid, separation > threshold * d), apart_q);
     }
     const int mask = bits(candidate);
     const auto pack = pack_permutation(mask);
