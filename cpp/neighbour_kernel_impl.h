@@ -184,10 +184,11 @@ inline void contacts(Contacts& k, NeighbourSums* out) {
     const F8 g = min(g_now, sqrt((lx * lx + ly * ly) + lz * lz));
     // Axes that touch exactly have no gap direction; push along the centres' line instead.
     const M8 apart = g_now > splat(1e-6f) * personal;
-    const F8 d = load(k.c[kCd] + q);
-    const F8 ax = select(apart, gx / g_now, load(k.c[kCx] + q) / d);
-    const F8 ay = select(apart, gy / g_now, load(k.c[kCy] + q) / d);
-    const F8 az = select(apart, gz / g_now, load(k.c[kCz] + q) / d);
+    // (The operands chosen before dividing: the same quotients with half the divisions.)
+    const F8 length = select(apart, g_now, load(k.c[kCd] + q));
+    const F8 ax = select(apart, gx, load(k.c[kCx] + q)) / length;
+    const F8 ay = select(apart, gy, load(k.c[kCy] + q)) / length;
+    const F8 az = select(apart, gz, load(k.c[kCz] + q)) / length;
     const F8 depth = one - g / personal;
     const F8 push_x = -ax * depth, push_y = -ay * depth, push_z = -az * depth;
     // A fish turns about its reference point, so turning away from a contact behind that
