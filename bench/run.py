@@ -210,6 +210,37 @@ class CpuMeter:
         return round(max(0.0, other) / (wall * (os.cpu_count() or 1)), 3)
 
 
+def cpu_speeds(fish=3000, steps=40, rounds=3):
+    """One thread of the core pinned to each CPU in turn: the same school, put back to the same
+    state before each block, timed on every CPU this process may use, `rounds` times in turns.
+    A virtual machine's CPUs can run at different speeds (another guest on the host's sibling
+    hyperthread), which /proc/stat does not show, not even as steal time; the threads' figures
+    are then held to what the slower CPU does. Returns {cpu: median ns a fish-step} and the
+    slowest over the fastest, or None where CPUs cannot be pinned."""
+    if not hasattr(os, "sched_setaffinity"):
+        return None
+    import shoal
+    cpus = sorted(os.sched_getaffinity(0))
+    if len(cpus) < 2:
+        return None
+    params = shoal.SchoolParams(count=fish, seed=1)
+    school = shoal.School(params, threads=1)     # one thread: the caller's, pinned below
+    school.advance(12, 24.0)
+    state = (school.positions.copy(), school.velocities.copy())
+    ns = {c: [] for c in cpus}
+    try:
+        for r in range(rounds):
+            for c in (cpus if r % 2 == 0 else cpus[::-1]):
+                os.sched_setaffinity(0, {c})
+                school.set_state(*state)
+                ns[c].append(time_block(school, steps, params.max_substep) / (fish * steps) * 1e9)
+    finally:
+        os.sched_setaffinity(0, set(cpus))
+    median = {c: round(statistics.median(v), 1) for c, v in ns.items()}
+    return {"fish": fish, "steps": steps, "rounds": rounds, "ns_per_fish_step": median,
+            "slowest_over_fastest": round(max(median.values()) / min(median.values()), 3)}
+
+
 # ---------------------------------------------------------------------------------------------
 # 1. the core
 
@@ -475,6 +506,10 @@ def ok_mark(ok):
     return "yes" if ok else "NO"
 
 
+# Above this, slowest CPU over fastest, the header flags the CPUs as uneven.
+UNEVEN_CPUS = 1.15
+
+
 def report(res):
     lines = []
     m, g, mod = res["machine"], res["git"], res["module"]
@@ -495,6 +530,14 @@ def report(res):
         lines.append("  other processes' share of the CPUs: %s%s" % (
             ", ".join("%.0f%% during the %s" % (100 * v, k) for k, v in busy.items()),
             "  [BUSY machine: figures are noisy]" if max(busy.values()) > 0.15 else ""))
+    speeds = m.get("cpu_speeds")
+    if speeds:
+        ratio = speeds["slowest_over_fastest"]
+        lines.append("  one thread pinned to each CPU (%s fish): %s ns a fish-step%s" % (
+            "{:,}".format(speeds["fish"]),
+            ", ".join("CPU %s %.0f" % (c, v) for c, v in speeds["ns_per_fish_step"].items()),
+            ("  [UNEVEN CPUs: the slowest takes %.2fx the fastest's time; threads wait for it]" % ratio)
+            if ratio > UNEVEN_CPUS else ""))
     lines.append("")
 
     core = res.get("core") or []
@@ -654,6 +697,7 @@ def main(argv=None):
             log("Debian's Blender could not be set up: no Boids, no bake")
             status = 1
 
+    res["machine"]["cpu_speeds"] = cpu_speeds()
     # Core first, Blender after: nothing else of ours runs while the core is timed.
     others = res["machine"]["others_cpu_share"] = {}
     meter = CpuMeter()
