@@ -38,14 +38,25 @@ void fill_snapshot(const std::vector<int>& order, const std::vector<Kinematics>&
   }
 }
 
-void NeighbourLists::update(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits,
+bool NeighbourLists::update(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits,
                             float max_length, const SkinRule& skin, const Coefficients& c, ThreadPool& pool) {
   if (!valid_ || skin != rule_ || int(built_at_.size()) != int(state.size()) || moved_beyond_skin(state)) {
     rule_ = skin;
     rebuild(state, traits, max_length, c, pool);
-  } else {
-    fill_snapshot(grid_.order(), state, traits, &snapshot_);
+    return true;
   }
+  fill_snapshot(grid_.order(), state, traits, &snapshot_);
+  return false;
+}
+
+void NeighbourLists::adopt_slot_order() {
+  // The rebuild's positions and skins, now by slot: the snapshot holds the one, slot_skin_ the other.
+  const int n = int(built_at_.size());
+  for (int s = 0; s < n; ++s) {
+    built_at_[s] = glm::vec3(snapshot_.x[s], snapshot_.y[s], snapshot_.z[s]);
+    skin_[s] = slot_skin_[s];
+  }
+  grid_.adopt_sorted_order();
 }
 
 bool NeighbourLists::moved_beyond_skin(const std::vector<Kinematics>& state) const {

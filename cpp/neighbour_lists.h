@@ -11,7 +11,9 @@
 // school whose fastest fish swims three to five times its mean speed is rebuilt at the pace of
 // its typical fish. When some fish has moved further than its skin the grid is rebuilt (counting
 // sort, the fish data reordered into cell order) and the lists with it. Between rebuilds the fish
-// keep their slots, and the snapshot is refreshed in that order.
+// keep their slots, and the snapshot is refreshed in that order. The school stores its fish in
+// slot order too, renumbering them after each rebuild (adopt_slot_order), so the order is the
+// identity between rebuilds and every per-fish array is read in turn.
 //
 // Determinism: the rebuild test is over all fish, and a list depends on the state at its rebuild
 // alone, so results do not depend on the thread count; only the order of a fish's neighbours in
@@ -48,9 +50,12 @@ class NeighbourLists {
   /// Makes the lists valid for the fish's positions now: rebuilds the grid and the lists if
   /// they were never built, were invalidated, the rule changed, or some fish has moved more
   /// than its skin since; otherwise refreshes the snapshot. `skin` sets each fish's margin past
-  /// its perception radius (c.perception_radius times its length).
-  void update(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits, float max_length,
+  /// its perception radius (c.perception_radius times its length). Returns true if it rebuilt.
+  bool update(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits, float max_length,
               const SkinRule& skin, const Coefficients& c, ThreadPool& pool);
+  /// After a rebuild, the caller has put its fish in slot order (fish s is the one in slot s):
+  /// order() becomes the identity, and the lists go on with the fish so numbered.
+  void adopt_slot_order();
   /// The next update rebuilds (after fish were moved from outside the step).
   void invalidate() { valid_ = false; }
 

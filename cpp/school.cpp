@@ -26,8 +26,6 @@ constexpr double kMaxStep = 60.0;  // s, longest single call to step()
 // were all within 3 % of each other.
 constexpr float kListSkinBase = 0.05f;  // L
 constexpr float kListSkinTime = 0.05f;  // s
-// How many slots ahead the step asks for a fish's state (School::prefetch_fish).
-constexpr int kPrefetchAhead = 8;
 
 // Random streams: each fish has its own, one per purpose, so that no draw depends on another.
 std::uint64_t spawn_stream(int fish) { return 8ULL * std::uint64_t(fish); }
@@ -76,11 +74,18 @@ bool School::spawn_site_clear(const glm::vec3& p) const {
 void School::spawn() {
   const int n = params_.count;
   const std::uint64_t seed = params_.seed;
+  fish_.resize(n);
+  stored_.resize(n);
+  for (int i = 0; i < n; ++i) fish_[i] = stored_[i] = i;
   traits_.resize(n);
   state_.resize(n);
   next_.resize(n);
   step_start_.resize(n);
   wander_keys_.resize(n);
+  spare_fish_.resize(n);
+  spare_traits_.resize(n);
+  spare_start_.resize(n);
+  spare_keys_.resize(n);
   for (int i = 0; i < n; ++i) wander_keys_[i] = stream_key(seed, wander_stream(i));
   double length_sum = 0.0;
   for (int i = 0; i < n; ++i) {
@@ -276,22 +281,22 @@ const NavigationField* School::navigation_for(const glm::vec3& target, const glm
   return field_.swept() ? &field_ : nullptr;
 }
 
-void School::prefetch_fish(int i, bool constrained) const {
-  const auto ends = [](const void* p, std::size_t size, int write) {
-    const char* c = static_cast<const char*>(p);
-    if (write) {
-      __builtin_prefetch(c, 1);
-      __builtin_prefetch(c + size - 1, 1);
-    } else {
-      __builtin_prefetch(c);
-      __builtin_prefetch(c + size - 1);
-    }
-  };
-  ends(&state_[i], sizeof(Kinematics), 0);
-  ends(&traits_[i], sizeof(FishTraits), 0);
-  ends(&wander_keys_[i], sizeof(std::uint64_t), 0);
-  if (constrained) ends(&step_start_[i], sizeof(glm::vec3), 0);
-  ends(&next_[i], sizeof(Kinematics), 1);
+void School::renumber(const std::vector<int>& order) {
+  const int n = count();
+  for (int k = 0; k < n; ++k) {
+    const int from = order[k];
+    next_[k] = state_[from];
+    spare_traits_[k] = traits_[from];
+    spare_start_[k] = step_start_[from];
+    spare_keys_[k] = wander_keys_[from];
+    spare_fish_[k] = fish_[from];
+  }
+  state_.swap(next_);
+  traits_.swap(spare_traits_);
+  step_start_.swap(spare_start_);
+  wander_keys_.swap(spare_keys_);
+  fish_.swap(spare_fish_);
+  for (int k = 0; k < n; ++k) stored_[fish_[k]] = k;
 }
 
 void School::substep(float dt) {
@@ -305,8 +310,12 @@ void School::substep(float dt) {
   }
   threat_ = next_threat(threat_, sensed, dt, calm_);
   c_ = under_threat(calm_, threat_);
-  lists_.update(state_, traits_, max_length_,
-                SkinRule{kListSkinBase * max_length_, kListSkinTime, c_.perception_radius * max_length_}, c_, *pool_);
+  if (lists_.update(state_, traits_, max_length_,
+                    SkinRule{kListSkinBase * max_length_, kListSkinTime, c_.perception_radius * max_length_}, c_,
+                    *pool_)) {
+    renumber(lists_.order());
+    lists_.adopt_slot_order();
+  }
   senses_.resize(count());
   const SchoolExtent school = extent();
   glm::vec3 target;
@@ -317,7 +326,7 @@ void School::substep(float dt) {
   const std::uint64_t counter = 4 * substep_;
   const bool wander = c_.wander > 0.0f;
   const bool constrained = surroundings_.obstacles || surroundings_.container || !surroundings_.predators.empty();
-  const std::vector<int>& order = lists_.order();
+  const std::vector<int>& order = lists_.order();  // the identity: the fish are stored in slot order
   const Kernels& k = kernels();
   pool_->parallel_for(count(), [&](int begin, int end) {
     sense_neighbours(lists_.snapshot(), lists_.grid(), c_, begin, end, &senses_[begin], lists_.view());
@@ -327,9 +336,6 @@ void School::substep(float dt) {
       const int n = std::min(MotionBlock::kLanes, end - s0);
       for (int lane = 0; lane < n; ++lane) {
         const int s = s0 + lane;
-        // Slots are in grid order, the state in fish order: ask for a later fish's state ahead
-        // of time, or a big school waits on memory (a fifth of a step at 100,000 fish).
-        if (s + kPrefetchAhead < end) prefetch_fish(order[s + kPrefetchAhead], constrained);
         const int i = order[s];
         // Without wander, u1 = 1: no noise (r = 0).
         const UniformPair u = wander ? box_muller_uniforms_from_key(wander_keys_[i], counter) : UniformPair{1.0f, 0.0f};
@@ -371,19 +377,22 @@ void School::advance(int frames, double fps) {
 
 void School::write_positions(float* out) const {
   for (int i = 0; i < count(); ++i) {
-    for (int a = 0; a < 3; ++a) out[3 * i + a] = state_[i].position[a];
+    const Kinematics& k = state_[stored_[i]];
+    for (int a = 0; a < 3; ++a) out[3 * i + a] = k.position[a];
   }
 }
 
 void School::write_velocities(float* out) const {
   for (int i = 0; i < count(); ++i) {
-    for (int a = 0; a < 3; ++a) out[3 * i + a] = state_[i].speed * state_[i].heading[a];
+    const Kinematics& k = state_[stored_[i]];
+    for (int a = 0; a < 3; ++a) out[3 * i + a] = k.speed * k.heading[a];
   }
 }
 
 void School::write_orientations(float* out) const {
   for (int i = 0; i < count(); ++i) {
-    const glm::quat q = body_orientation(state_[i].heading, state_[i].yaw_rate, c_);
+    const Kinematics& k = state_[stored_[i]];
+    const glm::quat q = body_orientation(k.heading, k.yaw_rate, c_);
     out[4 * i + 0] = q.w;
     out[4 * i + 1] = q.x;
     out[4 * i + 2] = q.y;
@@ -402,8 +411,9 @@ void School::write_bone_angles(float* out) const {
     for (int i0 = begin; i0 < end; i0 += kBlock) {
       const int n = std::min(kBlock, end - i0);
       for (int b = 0; b < n; ++b) {
-        const WaveDrive drive = wave_drive(state_[i0 + b], traits_[i0 + b], c_);
-        phase[b] = state_[i0 + b].phase;
+        const int k = stored_[i0 + b];
+        const WaveDrive drive = wave_drive(state_[k], traits_[k], c_);
+        phase[b] = state_[k].phase;
         scale[b] = drive.scale;
         bend[b] = drive.bend;
       }
@@ -416,32 +426,32 @@ void School::write_bone_angles(float* out) const {
 void School::write_bone_lengths(float* out) const {
   const auto fractions = bone_length_fractions();
   for (int i = 0; i < count(); ++i) {
-    for (int k = 0; k < kBoneCount; ++k) out[kBoneCount * i + k] = float(fractions[k] * traits_[i].length);
+    for (int k = 0; k < kBoneCount; ++k) out[kBoneCount * i + k] = float(fractions[k] * traits_[stored_[i]].length);
   }
 }
 
 void School::write_tail_beat_frequency(float* out) const {
-  for (int i = 0; i < count(); ++i) out[i] = tail_beat_frequency(state_[i].speed, traits_[i], c_);
+  for (int i = 0; i < count(); ++i) out[i] = tail_beat_frequency(state_[stored_[i]].speed, traits_[stored_[i]], c_);
 }
 
 void School::write_body_lengths(float* out) const {
-  for (int i = 0; i < count(); ++i) out[i] = traits_[i].length;
+  for (int i = 0; i < count(); ++i) out[i] = traits_[stored_[i]].length;
 }
 
 void School::write_phases(float* out) const {
-  for (int i = 0; i < count(); ++i) out[i] = state_[i].phase;
+  for (int i = 0; i < count(); ++i) out[i] = state_[stored_[i]].phase;
 }
 
 void School::write_swimming_numbers(float* out) const {
-  for (int i = 0; i < count(); ++i) out[i] = traits_[i].swimming_number;
+  for (int i = 0; i < count(); ++i) out[i] = traits_[stored_[i]].swimming_number;
 }
 
 void School::write_yaw_rates(float* out) const {
-  for (int i = 0; i < count(); ++i) out[i] = state_[i].yaw_rate;
+  for (int i = 0; i < count(); ++i) out[i] = state_[stored_[i]].yaw_rate;
 }
 
 void School::write_turning_round(float* out) const {
-  for (int i = 0; i < count(); ++i) out[i] = state_[i].turning_round;
+  for (int i = 0; i < count(); ++i) out[i] = state_[stored_[i]].turning_round;
 }
 
 void School::write_sensed(float* out) const {
@@ -450,7 +460,7 @@ void School::write_sensed(float* out) const {
     return;
   }
   const std::vector<int>& order = lists_.order();
-  for (int s = 0; s < count(); ++s) out[order[s]] = float(senses_[s].sensed);
+  for (int s = 0; s < count(); ++s) out[fish_[order[s]]] = float(senses_[s].sensed);
 }
 
 void School::set_state(const float* positions, const float* velocities) {
@@ -466,9 +476,10 @@ void School::set_state(const float* positions, const float* velocities) {
   }
   for (int i = 0; i < n; ++i) {
     const glm::vec3 v(velocities[3 * i], velocities[3 * i + 1], velocities[3 * i + 2]);
-    state_[i].position = glm::vec3(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]);
-    state_[i].speed = glm::length(v);
-    state_[i].heading = v / state_[i].speed;
+    Kinematics& k = state_[stored_[i]];
+    k.position = glm::vec3(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]);
+    k.speed = glm::length(v);
+    k.heading = v / k.speed;
   }
   lists_.invalidate();
 }
@@ -479,7 +490,7 @@ void School::set_phases(const float* phases) {
     if (!std::isfinite(phases[i])) throw std::invalid_argument("phases must be finite");
   }
   constexpr float kTwoPi = 6.283185307179586f;
-  for (int i = 0; i < n; ++i) state_[i].phase = phases[i] - kTwoPi * std::floor(phases[i] / kTwoPi);
+  for (int i = 0; i < n; ++i) state_[stored_[i]].phase = phases[i] - kTwoPi * std::floor(phases[i] / kTwoPi);
 }
 
 SteeringBreakdown School::steering() const {
@@ -506,7 +517,7 @@ SteeringBreakdown School::steering() const {
     block.pad(n);
     steer_block(&block, n, &order[s0], around);
     for (int lane = 0; lane < n; ++lane) {
-      const int i = order[s0 + lane];
+      const int i = fish_[order[s0 + lane]];
       SteeringRequests& r = out.requests[i];
       glm::vec3* fields[MotionBlock::kRequests] = {&r.boundary, &r.flee, &r.collision, &r.alignment, &r.schooling, &r.goal};
       for (int q = 0; q < MotionBlock::kRequests; ++q) {
@@ -524,14 +535,15 @@ std::vector<int> School::neighbours(int i, double radius_m) const {
   if (!(radius_m > 0.0 && std::isfinite(radius_m))) throw std::invalid_argument("radius must be positive and finite");
   build_probe(float(radius_m));
   const float r2 = float(radius_m * radius_m);
-  const glm::vec3 p = state_[i].position;
+  const int stored = stored_[i];
+  const glm::vec3 p = state_[stored].position;
   const float xyz[3] = {p.x, p.y, p.z};
   std::vector<int> found;
   const std::vector<int>& order = probe_grid_.order();
   probe_grid_.for_each_run(xyz, float(radius_m), [&](int begin, int end) {
     for (int s = begin; s < end; ++s) {
       const glm::vec3 r(probe_snapshot_.x[s] - p.x, probe_snapshot_.y[s] - p.y, probe_snapshot_.z[s] - p.z);
-      if (order[s] != i && glm::dot(r, r) <= r2) found.push_back(order[s]);
+      if (order[s] != stored && glm::dot(r, r) <= r2) found.push_back(fish_[order[s]]);
     }
   });
   std::sort(found.begin(), found.end());

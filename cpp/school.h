@@ -118,9 +118,9 @@ class School {
   static float centring_slack(const glm::vec3& position, int visible, const SchoolExtent& school,
                               const Surroundings& around);
   void substep(float dt);
-  // Asks for what the step reads and writes of `fish` (step_start_ only if the move is
-  // constrained) ahead of time.
-  void prefetch_fish(int fish, bool constrained) const;
+  // Puts the fish in the order the lists have just sorted them into (slot -> stored fish),
+  // so that the step reads and writes each fish's state in turn.
+  void renumber(const std::vector<int>& order);
   // A fresh grid and snapshot of the positions now, for queries from outside the step.
   void build_probe(float cell_size) const;
   SchoolExtent extent() const;
@@ -137,11 +137,22 @@ class School {
   Coefficients calm_;   // what params_ give, with no threat
   float threat_ = 0.0f;
   WaveShape wave_;
+  // The fish are stored in the neighbour lists' slot order, renumbered at each rebuild, so the
+  // step reads and writes them in turn, not scattered over a state too big for the caches (one
+  // thread, 100,000 fish: 430 -> 401 ns a fish-step); fish_[k] is the fish stored at k,
+  // stored_[i] where fish i is. Everything outside the school, and every random stream, goes
+  // by the fish's own index.
+  std::vector<int> fish_, stored_;
   std::vector<FishTraits> traits_;
   std::vector<Kinematics> state_;
   std::vector<Kinematics> next_;
   std::vector<glm::vec3> step_start_;  // m, each fish's position when step() began
   std::vector<std::uint64_t> wander_keys_;  // each fish's heading-noise stream key (random.h)
+  // Room for renumbering without allocating (next_ serves for the state).
+  std::vector<int> spare_fish_;
+  std::vector<FishTraits> spare_traits_;
+  std::vector<glm::vec3> spare_start_;
+  std::vector<std::uint64_t> spare_keys_;
   float max_length_ = 0.0f;
   float mean_length_ = 0.0f;
   double time_s_ = 0.0;

@@ -84,4 +84,8 @@ void UniformGrid::build(const float* xyz, int stride, int count, float cell_size
   cell_start_[0] = 0;
 }
 
+void UniformGrid::adopt_sorted_order() {
+  for (std::size_t s = 0; s < order_.size(); ++s) order_[s] = int(s);
+}
+
 }  // namespace shoal

@@ -25,6 +25,9 @@ class UniformGrid {
 
   /// Sorted position -> original point index.
   const std::vector<int>& order() const { return order_; }
+  /// The caller has put its points in sorted order: point s is now the one at sorted position
+  /// s, and the cells hold the same runs.
+  void adopt_sorted_order();
 
   /// The grid as plain data for the kernels; valid until the next build.
   GridView view() const;
@@ -41,7 +44,7 @@ class UniformGrid {
   int dims_[3] = {1, 1, 1};
   float origin_[3] = {0.0f, 0.0f, 0.0f};
   bool periodic_ = false;
-  std::vector<int> cell_of_point_;  // per original point
+  std::vector<int> cell_of_point_;  // per original point, while building
   std::vector<int> cell_start_;     // cells + 1 prefix sums
   std::vector<int> order_;
 };

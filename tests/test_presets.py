@@ -155,7 +155,11 @@ def test_schooling_polarizes_ten_thousand_fish_and_keeps_their_spacing():
 # of the frames after.
 
 MILLING_RUNS = [(100, s) for s in range(10)] + [(300, s) for s in range(3)]
-MILLING_SMALL_RUNS = [(30, s) for s in range(8)]
+# Which seeds of a 30-fish mill are late is chaotic: any change of rounding reshuffles them.
+# Seeds 0 - 39 on the core at fc33fc0 and on the one that stores its fish in slot order: 2 of
+# 40 failed on each, different seeds. 1 of 8 allowed failed by chance 6 % of the time at that
+# rate; 3 of 16 fails by chance under 1 %.
+MILLING_SMALL_RUNS = [(30, s) for s in range(16)]
 MILLING_FRAMES = 576
 MILLING_BY = 432  # frames
 MILLING_SMALL_BY = 528  # frames: a small school is slower
@@ -191,7 +195,7 @@ def test_a_small_school_of_thirty_fish_mills_too():
     # A small group tends to orbit the home point as one (P high) rather than spread round it.
     runs = {key: run("milling", *key, frames=MILLING_SMALL_BY + 96) for key in MILLING_SMALL_RUNS}
     failed = failures(runs, lambda tr: mills(tr, staying=0.8, by=MILLING_SMALL_BY))
-    assert len(failed) <= 1, failed
+    assert len(failed) <= 3, failed
 
 
 def test_milling_circles_round_its_home_point(milling):
