@@ -172,7 +172,8 @@ void School::build_probe(float cell_size) const {
 }
 
 SchoolExtent School::extent() const {
-  // Summed in double, in index order: the same centre whatever the thread count.
+  // Summed in double, in the order the fish are stored (set by the list rebuilds, never by the
+  // threads): the same centre whatever the thread count.
   glm::dvec3 sum(0.0);
   for (const Kinematics& k : state_) sum += glm::dvec3(k.position);
   SchoolExtent e;
