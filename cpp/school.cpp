@@ -412,9 +412,9 @@ void School::write_bone_angles(float* out) const {
     for (int i0 = begin; i0 < end; i0 += kBlock) {
       const int n = std::min(kBlock, end - i0);
       for (int b = 0; b < n; ++b) {
-        const int k = stored_[i0 + b];
-        const WaveDrive drive = wave_drive(state_[k], traits_[k], c_);
-        phase[b] = state_[k].phase;
+        const int stored = stored_[i0 + b];
+        const WaveDrive drive = wave_drive(state_[stored], traits_[stored], c_);
+        phase[b] = state_[stored].phase;
         scale[b] = drive.scale;
         bend[b] = drive.bend;
       }
