@@ -13,7 +13,8 @@
 //      the pushes, eight at a time, each added to its fish's sum in list order.
 // Determinism: every step is the same IEEE operation per lane on either path; lane sums are
 // combined in a fixed tree at the end; the personal-space pushes are summed one by one in list
-// order, fish by fish; the list order is the grid's, which depends on the positions alone.
+// order, fish by fish; the list order is the grid's, which depends on the positions and the
+// order the fish are stored in, never on the threads.
 #pragma once
 
 #include <cstddef>

@@ -6,7 +6,8 @@
 // contiguous run of the sorted order, and a caller that copies its per-point data into that
 // order reads each neighbour row as one contiguous range. Within a cell the points keep
 // their index order: the sorted order, and with it every sum over neighbours, depends on the
-// positions alone. Memory is reserved for the largest count seen: rebuilding allocates
+// positions and the order the points come in alone (the school stores its fish in the last
+// sorted order, School::renumber). Memory is reserved for the largest count seen: rebuilding allocates
 // nothing.
 #pragma once
 
