@@ -68,17 +68,20 @@ struct LaneSums {
   int visible = 0;
 };
 
-// Contact candidates (stage B -> C) of a group of fish, struct of arrays: r, r kLookAhead on,
-// the neighbour's heading and length, |r|, and the fish's own heading, length and collision
-// distance; with room for one pack of eight more.
-enum { kCx, kCy, kCz, kClx, kCly, kClz, kChx, kChy, kChz, kCl, kCd, kCix, kCiy, kCiz, kCli, kCpersonal, kCFields };
+// Contact candidates (stage B -> C) of a group of fish, struct of arrays: r, the neighbour's
+// heading, length and speed, and the fish's own heading, length, collision distance and speed
+// (the same in every lane of a pack, stored as they are, not packed); with room for one pack
+// of eight more.
+enum { kCx, kCy, kCz, kChx, kChy, kChz, kCl, kCsj, kCix, kCiy, kCiz, kCli, kCpersonal, kCsi, kCFields };
+// Filled in by stage C from those: r kLookAhead on, and |r|.
+enum { kClx = kCFields, kCly, kClz, kCd, kCRows };
 // Stage C's results: the gap vector now and kLookAhead on, and where along fish i's axis the
 // contact is now (kSnoutOffset - s).
 enum { kGx, kGy, kGz, kGlx, kGly, kGlz, kGahead, kGFields };
 struct Contacts {
   int n = 0;
   alignas(32) int owner[kContactCapacity + kLanes];  // index into the output
-  alignas(32) float c[kCFields][kContactCapacity + kLanes];
+  alignas(32) float c[kCRows][kContactCapacity + kLanes];
   alignas(32) float gap[kGFields][kContactCapacity + kLanes];
 };
 
@@ -153,6 +156,17 @@ inline void contacts(Contacts& k, NeighbourSums* out) {
   for (int q = n; q < padded; ++q) {  // pad with a real pair; its push is not added
     for (int field = 0; field < kCFields; ++field) k.c[field][q] = k.c[field][0];
   }
+  // Where fish j is kLookAhead on, if both keep their velocities, and how far it is now: the
+  // operations stage B's tests took (the same bits).
+  const F8 look = splat(kLookAhead);
+  for (int q = 0; q < padded; q += kLanes) {
+    const F8 dx = load(k.c[kCx] + q), dy = load(k.c[kCy] + q), dz = load(k.c[kCz] + q);
+    const F8 sj = load(k.c[kCsj] + q), si = load(k.c[kCsi] + q);
+    store(k.c[kClx] + q, dx + look * (sj * load(k.c[kChx] + q) - si * load(k.c[kCix] + q)));
+    store(k.c[kCly] + q, dy + look * (sj * load(k.c[kChy] + q) - si * load(k.c[kCiy] + q)));
+    store(k.c[kClz] + q, dz + look * (sj * load(k.c[kChz] + q) - si * load(k.c[kCiz] + q)));
+    store(k.c[kCd] + q, sqrt((dx * dx + dy * dy) + dz * dz));
+  }
   const D4 snout = splat_d(kSnoutOffset);
   for (int q = 0; q < padded; q += 4) {
     const D4 hi[3] = {load_d(k.c[kCix] + q), load_d(k.c[kCiy] + q), load_d(k.c[kCiz] + q)};
@@ -226,7 +240,10 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
   const F8 li = splat(f.length), si = splat(f.speed);
   const F8 optimal = splat(f.optimal), cos_half = splat(f.cos_half_view);
   const F8 personal = splat(f.personal);
-  const F8 ahead_tip = splat(float(kSnoutOffset)), behind_tip = splat(float(kSnoutOffset - 1.0));
+  // How far fish i's axis reaches along a unit axis u per unit of h_i . u, forward and back,
+  // and fish j's toward fish i per unit of h_j . u, from behind and from ahead.
+  const F8 li_ahead = li * splat(float(kSnoutOffset)), li_behind = li * splat(float(kSnoutOffset - 1.0));
+  const F8 tail_share = splat(float(1.0 - kSnoutOffset)), snout_share = splat(float(-kSnoutOffset));
   const F8 look = splat(kLookAhead), relative = splat(1e-4f);
   const F8 lane = load(kLaneIndex);
   const F8 li_personal = splat(f.personal);
@@ -273,21 +290,29 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
     // nothing in the results). Both tests are taken times the length of the unnormalised axis
     // (r, or q = r across h_i), which is positive, so they need no division; the second is
     // squared, sep_q > threshold |q| as sep_q > 0 and sep_q^2 > threshold^2 |q|^2, so it needs
-    // no square root: off the chain of latencies that ends in the pack below.
+    // no square root: off the chain of latencies that ends in the pack below. The closing
+    // velocity's projections come from the dot products already taken: with c = kLookAhead
+    // (s_j h_j - s_i h_i), c . r = kLookAhead (s_j (h_j . r) - s_i (h_i . r)), and since
+    // q = r - (h_i . r) h_i, h_j . q = h_j . r - (h_i . r)(h_i . h_j) and c . q = c . r -
+    // (h_i . r) kLookAhead (s_j (h_i . h_j) - s_i). Each is off from the direct sum by a few
+    // roundings of terms up to d or kLookAhead (s_i + s_j) d, well inside the margin, which is
+    // 1e-4 d times |r| or |q|, and |q| is at least the collision distance where the test can
+    // pass. (|q|^2 is summed from q itself: d^2 - (h_i . r)^2 would cancel for a fish far
+    // ahead in line.)
     const F8 lj = rec[kRecordLength], sj = rec[kRecordSpeed];
-    const F8 cx = look * (sj * hjx - si * hix), cy = look * (sj * hjy - si * hiy), cz = look * (sj * hjz - si * hiz);
     M8 candidate = valid;
     if (!data.exhaustive_contacts) {
-      const F8 aj = (hjx * dx + hjy * dy) + hjz * dz;  // times d
-      const F8 extent_i = li * max(ahead_tip * along, behind_tip * along);
-      const F8 extent_j = lj * max(-(behind_tip * aj), -(ahead_tip * aj));
-      const F8 closing_u = (cx * dx + cy * dy) + cz * dz;
+      const F8 aj = (hjx * dx + hjy * dy) + hjz * dz;     // h_j . r
+      const F8 hh = (hjx * hix + hjy * hiy) + hjz * hiz;  // h_i . h_j
+      const F8 closing_u = look * (sj * aj - si * along);
+      const F8 extent_i = max(li_ahead * along, li_behind * along);
+      const F8 extent_j = lj * max(tail_share * aj, snout_share * aj);
       const F8 separation = (d2 + min(closing_u, zero)) - extent_i - extent_j;  // times d
-      const F8 qx = dx - along * hix, qy = dy - along * hiy, qz = dz - along * hiz;  // r across h_i
+      const F8 qx = dx - along * hix, qy = dy - along * hiy, qz = dz - along * hiz;
       const F8 q2 = (qx * qx + qy * qy) + qz * qz;
-      const F8 bj = (hjx * qx + hjy * qy) + hjz * qz;
-      const F8 extent_q = lj * max(-(behind_tip * bj), -(ahead_tip * bj));
-      const F8 closing_q = (cx * qx + cy * qy) + cz * qz;
+      const F8 bj = aj - along * hh;
+      const F8 extent_q = lj * max(tail_share * bj, snout_share * bj);
+      const F8 closing_q = closing_u - along * (look * (sj * hh - si));
       const F8 separation_q = (q2 + min(closing_q, zero)) - extent_q;  // times |q|
       const F8 threshold = personal + relative * (((d + li) + lj) + look * (si + sj));
       const M8 apart_q = (separation_q > zero) & (separation_q * separation_q > (threshold * threshold) * q2);
@@ -301,19 +326,17 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
     pack_store(c + kCx * row, dx, pack);
     pack_store(c + kCy * row, dy, pack);
     pack_store(c + kCz * row, dz, pack);
-    pack_store(c + kClx * row, dx + cx, pack);
-    pack_store(c + kCly * row, dy + cy, pack);
-    pack_store(c + kClz * row, dz + cz, pack);
     pack_store(c + kChx * row, hjx, pack);
     pack_store(c + kChy * row, hjy, pack);
     pack_store(c + kChz * row, hjz, pack);
     pack_store(c + kCl * row, lj, pack);
-    pack_store(c + kCd * row, d, pack);
-    pack_store(c + kCix * row, hix, pack);
-    pack_store(c + kCiy * row, hiy, pack);
-    pack_store(c + kCiz * row, hiz, pack);
-    pack_store(c + kCli * row, li, pack);
-    pack_store(c + kCpersonal * row, li_personal, pack);
+    pack_store(c + kCsj * row, sj, pack);
+    store(c + kCix * row, hix);
+    store(c + kCiy * row, hiy);
+    store(c + kCiz * row, hiz);
+    store(c + kCli * row, li);
+    store(c + kCpersonal * row, li_personal);
+    store(c + kCsi * row, si);
     for (int l = 0; l < kLanes; ++l) k.owner[k.n + l] = owner;
     k.n += __builtin_popcount(mask);
   }
