@@ -40,8 +40,6 @@ constexpr int kGroup = 32;
 // How far ahead (s) a fish anticipates a neighbour's approach: about a reaction time.
 constexpr float kLookAhead = 0.25f;
 
-alignas(32) constexpr float kLaneIndex[kLanes] = {0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f};
-
 inline D4 clamp01(D4 v) {
   const D4 zero = splat_d(0.0), one = splat_d(1.0);
   return select(v < zero, zero, select(one < v, one, v));
@@ -63,8 +61,7 @@ struct LaneSums {
   F8 heading[3];
   F8 spring[3];
   F8 nearest_d2;
-  F8 nearest_position;  // list position, exact in float (below 2^24)
-  F8 nearest_r[3];
+  F8 nearest_slot;  // its slot, as int bits (load_bits)
   int visible = 0;
 };
 
@@ -229,9 +226,9 @@ inline void contacts(Contacts& k, NeighbourSums* out) {
   k.n = 0;
 }
 
-// Stage B over list entries [0, n), whose first list position is `base`.
-inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, int n, int base, LaneSums& sums,
-                         int owner, NeighbourSums* out) {
+// Stage B over list entries [0, n).
+inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, int n, LaneSums& sums, int owner,
+                         NeighbourSums* out) {
   Contacts& k = b.contacts;
   if (k.n + n + kLanes > kContactCapacity) contacts(k, out);  // room for every entry
   const F8 zero = splat(0.0f);
@@ -245,7 +242,6 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
   const F8 li_ahead = li * splat(float(kSnoutOffset)), li_behind = li * splat(float(kSnoutOffset - 1.0));
   const F8 tail_share = splat(float(1.0 - kSnoutOffset)), snout_share = splat(float(-kSnoutOffset));
   const F8 look = splat(kLookAhead), relative = splat(1e-4f);
-  const F8 lane = load(kLaneIndex);
   const F8 li_personal = splat(f.personal);
   for (int p = 0; p < n; p += kLanes) {
     const M8 valid = lanes_below(n - p);
@@ -262,10 +258,7 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
     // Nearest neighbour in every direction: the first at the smallest distance.
     const M8 closer = valid & (d2 < sums.nearest_d2);
     sums.nearest_d2 = select(closer, d2, sums.nearest_d2);
-    sums.nearest_position = select(closer, splat(float(base + p)) + lane, sums.nearest_position);
-    sums.nearest_r[0] = select(closer, dx, sums.nearest_r[0]);
-    sums.nearest_r[1] = select(closer, dy, sums.nearest_r[1]);
-    sums.nearest_r[2] = select(closer, dz, sums.nearest_r[2]);
+    sums.nearest_slot = select(closer, load_bits(j), sums.nearest_slot);
 
     // The eyes see all but a blind sector behind; the lateral line (personal space) senses
     // all round.
@@ -355,7 +348,7 @@ inline int within_range(F8 dx, F8 dy, F8 dz, F8 radius2, int remaining) {
 inline void flush_whole_packs(const NeighbourData& data, const Self& f, Scratch& b, int* n, int* base,
                               LaneSums& sums, int owner, NeighbourSums* out) {
   const int done = *n / kLanes * kLanes;
-  sensed_batch(data, f, b, done, *base, sums, owner, out);
+  sensed_batch(data, f, b, done, sums, owner, out);
   for (int k = done; k < *n; ++k) b.j[k - done] = b.j[k];
   *base += done;
   *n -= done;
@@ -405,7 +398,7 @@ inline void sense_one(const NeighbourData& data, const Self& f, Scratch& b, Lane
   }
   // Pad the last pack with harmless values (its lanes are masked).
   for (int k = n; k < (n + kLanes - 1) / kLanes * kLanes; ++k) b.j[k] = b.j[0];
-  sensed_batch(data, f, b, n, base, sums, owner, out);
+  sensed_batch(data, f, b, n, sums, owner, out);
   out[owner].sensed = base + n;
 }
 
@@ -430,7 +423,7 @@ inline void sense_from_list(const NeighbourData& data, int slot, const Self& f, 
     n += __builtin_popcount(mask);
   }
   for (int k = n; k < (n + kLanes - 1) / kLanes * kLanes; ++k) b.j[k] = b.j[0];
-  sensed_batch(data, f, b, n, base, sums, owner, out);
+  sensed_batch(data, f, b, n, sums, owner, out);
   out[owner].sensed = base + n;
 }
 
@@ -480,9 +473,9 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, Neighb
 
     LaneSums sums;
     const F8 zero = splat(0.0f);
-    for (int a = 0; a < 3; ++a) sums.heading[a] = sums.spring[a] = sums.nearest_r[a] = zero;
+    for (int a = 0; a < 3; ++a) sums.heading[a] = sums.spring[a] = zero;
     sums.nearest_d2 = splat(__builtin_inff());
-    sums.nearest_position = zero;
+    sums.nearest_slot = zero;
     NeighbourSums& o = out[s - begin];
     for (int a = 0; a < 3; ++a) o.personal_space[a] = 0.0f;  // stage C adds to it, perhaps later
     if (data.lists.blocks != nullptr) {
@@ -496,17 +489,23 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, Neighb
       o.heading_sum[a] = lane_sum(sums.heading[a]);
       o.spring_sum[a] = lane_sum(sums.spring[a]);
     }
-    // The first of the nearest: the smallest distance, then the smallest list position among
-    // the lanes at it. A list position p sits in lane p % 8 (batches start at multiples of 8).
+    // The nearest: the smallest distance, and of the lanes at it the lowest slot. (Each lane
+    // keeps the first of its own at its smallest distance, and a list runs up the slots, the
+    // grid's rows in turn, except where a periodic grid wraps round: so this is the first in
+    // list order, as a fresh scan would find it, wherever the grid does not wrap.) Its offset
+    // is taken as stage B took it: the same bits.
     const float nearest_d2 = lane_min(sums.nearest_d2);
-    const F8 inf = splat(__builtin_inff());
-    const float first = lane_min(select(sums.nearest_d2 != splat(nearest_d2), inf, sums.nearest_position));
     const bool any = nearest_d2 < __builtin_inff();
-    const int best = any ? int(first) % kLanes : 0;
-    alignas(32) float r[3][kLanes];
-    for (int a = 0; a < 3; ++a) store(r[a], sums.nearest_r[a]);
+    int at = ~bits(sums.nearest_d2 != splat(nearest_d2)) & ((1 << kLanes) - 1);  // lanes at it
+    alignas(32) int slot[kLanes];
+    store_bits(slot, sums.nearest_slot);
+    int j = at != 0 ? slot[__builtin_ctz(at)] : 0;
+    for (at &= at - 1; at != 0; at &= at - 1) j = slot[__builtin_ctz(at)] < j ? slot[__builtin_ctz(at)] : j;
     o.nearest_distance2 = nearest_d2;
-    for (int a = 0; a < 3; ++a) o.nearest_offset[a] = any ? r[a][best] : 0.0f;
+    for (int a = 0; a < 3; ++a) {
+      const float* own = a == 0 ? data.x : a == 1 ? data.y : data.z;
+      o.nearest_offset[a] = any ? own[j] - f.p[a] : 0.0f;
+    }
     o.visible = sums.visible;
   }
   contacts(b.contacts, out);

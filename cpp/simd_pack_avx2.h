@@ -59,6 +59,10 @@ inline M8 operator&(M8 a, M8 b) { return {_mm256_and_ps(a.v, b.v)}; }
 inline M8 operator|(M8 a, M8 b) { return {_mm256_or_ps(a.v, b.v)}; }
 inline M8 and_not(M8 a, M8 b) { return {_mm256_andnot_ps(b.v, a.v)}; }  // a & ~b
 inline F8 select(M8 m, F8 a, F8 b) { return {_mm256_blendv_ps(b.v, a.v, m.v)}; }  // m ? a : b
+// Eight ints carried in a float pack as their bits, which only select may touch (no float
+// arithmetic or comparison: they may be denormals).
+inline F8 load_bits(const int* p) { return {_mm256_castsi256_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)))}; }
+inline void store_bits(int* p, F8 a) { _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), _mm256_castps_si256(a.v)); }
 inline int bits(M8 m) { return _mm256_movemask_ps(m.v); }
 // The lanes summed in the fixed order ((0 + 1) + (2 + 3)) + ((4 + 5) + (6 + 7)).
 inline float lane_sum(F8 a) {
