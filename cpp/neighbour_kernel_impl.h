@@ -252,7 +252,6 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
     const F8 dx = rec[kRecordX] - px, dy = rec[kRecordY] - py, dz = rec[kRecordZ] - pz;
     const F8 d2 = (dx * dx + dy * dy) + dz * dz;
     const F8 d = sqrt(d2);
-    const F8 rx = dx / d, ry = dy / d, rz = dz / d;
     const F8 hjx = rec[kRecordHx], hjy = rec[kRecordHy], hjz = rec[kRecordHz];
 
     // Nearest neighbour in every direction: the first at the smallest distance.
@@ -268,10 +267,11 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
     sums.heading[0] = sums.heading[0] + select(visible, hjx, zero);
     sums.heading[1] = sums.heading[1] + select(visible, hjy, zero);
     sums.heading[2] = sums.heading[2] + select(visible, hjz, zero);
-    const F8 stretch = d - optimal;
-    sums.spring[0] = sums.spring[0] + select(visible, stretch * rx, zero);
-    sums.spring[1] = sums.spring[1] + select(visible, stretch * ry, zero);
-    sums.spring[2] = sums.spring[2] + select(visible, stretch * rz, zero);
+    // f(r) = (|r| - D) r / |r|, with one division instead of one per axis.
+    const F8 stretch = (d - optimal) / d;
+    sums.spring[0] = sums.spring[0] + select(visible, stretch * dx, zero);
+    sums.spring[1] = sums.spring[1] + select(visible, stretch * dy, zero);
+    sums.spring[2] = sums.spring[2] + select(visible, stretch * dz, zero);
 
     // Can the axes be within personal space, now or kLookAhead on? Projected on any unit
     // axis u, two segments are at least as far apart as their projections (separating axis):
