@@ -131,14 +131,14 @@ inline AxisGap axis_gap(const AxisPair& q, D4 rx, D4 ry, D4 rz) {
   const D4 wx = q.p1[0] - p2x, wy = q.p1[1] - p2y, wz = q.p1[2] - p2z;
   const D4 c = (q.d1[0] * wx + q.d1[1] * wy) + q.d1[2] * wz;
   const D4 f = (q.d2[0] * wx + q.d2[1] * wy) + q.d2[2] * wz;
+  // s for t clamped to either end, -c / a at t = 0 and (b - c) / a at t = 1, taken before t is
+  // known: beside the chain of two divisions that finds t, not after it.
+  const D4 s_at_0 = clamp01(-c / q.a), s_at_1 = clamp01((q.b - c) / q.a);
   D4 s = select(q.skew, clamp01((q.b * f - c * q.e) / q.denom), zero);
   D4 t = (q.b * s + f) / q.e;
   const MD4 below = t < zero;
   const MD4 above = and_not(t > one, below);
-  // t clamped to an end: s again for that end, -c / a at t = 0 or (b - c) / a at t = 1, in
-  // one division.
-  const D4 end_s = clamp01(select(below, -c, q.b - c) / q.a);
-  s = select(below, end_s, select(above, end_s, s));
+  s = select(below, s_at_0, select(above, s_at_1, s));
   t = select(below, zero, select(above, one, t));
   return {(p2x + t * q.d2[0]) - (q.p1[0] + s * q.d1[0]), (p2y + t * q.d2[1]) - (q.p1[1] + s * q.d1[1]),
           (p2z + t * q.d2[2]) - (q.p1[2] + s * q.d1[2]), s};
@@ -502,10 +502,8 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, Neighb
     int j = at != 0 ? slot[__builtin_ctz(at)] : 0;
     for (at &= at - 1; at != 0; at &= at - 1) j = slot[__builtin_ctz(at)] < j ? slot[__builtin_ctz(at)] : j;
     o.nearest_distance2 = nearest_d2;
-    for (int a = 0; a < 3; ++a) {
-      const float* own = a == 0 ? data.x : a == 1 ? data.y : data.z;
-      o.nearest_offset[a] = any ? own[j] - f.p[a] : 0.0f;
-    }
+    const float* nearest = data.record + std::size_t(kRecordFloats) * j;  // in cache since stage B
+    for (int a = 0; a < 3; ++a) o.nearest_offset[a] = any ? nearest[kRecordX + a] - f.p[a] : 0.0f;
     o.visible = sums.visible;
   }
   contacts(b.contacts, out);
