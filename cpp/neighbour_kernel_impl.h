@@ -214,9 +214,9 @@ inline void contacts(Contacts& k, NeighbourSums* out) {
     // Outside personal space nothing is added: +0 added to a sum that starts at +0 changes
     // no bit.
     const M8 inside = g < personal;
-    store(term[0], select(inside, along_push * hx + across_weight * (push_x - along_push * hx), zero));
-    store(term[1], select(inside, along_push * hy + across_weight * (push_y - along_push * hy), zero));
-    store(term[2], select(inside, along_push * hz + across_weight * (push_z - along_push * hz), zero));
+    store(term[0], keep(inside, along_push * hx + across_weight * (push_x - along_push * hx)));
+    store(term[1], keep(inside, along_push * hy + across_weight * (push_y - along_push * hy)));
+    store(term[2], keep(inside, along_push * hz + across_weight * (push_z - along_push * hz)));
     const int lanes = n - q < kLanes ? n - q : kLanes;
     for (int l = 0; l < lanes; ++l) {
       float* sum = out[k.owner[q + l]].personal_space;
@@ -264,14 +264,14 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
     const F8 along = (dx * hix + dy * hiy) + dz * hiz;
     const M8 visible = valid & (along >= d * cos_half);
     sums.visible += __builtin_popcount(bits(visible));
-    sums.heading[0] = sums.heading[0] + select(visible, hjx, zero);
-    sums.heading[1] = sums.heading[1] + select(visible, hjy, zero);
-    sums.heading[2] = sums.heading[2] + select(visible, hjz, zero);
+    sums.heading[0] = sums.heading[0] + keep(visible, hjx);
+    sums.heading[1] = sums.heading[1] + keep(visible, hjy);
+    sums.heading[2] = sums.heading[2] + keep(visible, hjz);
     // f(r) = (|r| - D) r / |r|, with one division instead of one per axis.
     const F8 stretch = (d - optimal) / d;
-    sums.spring[0] = sums.spring[0] + select(visible, stretch * dx, zero);
-    sums.spring[1] = sums.spring[1] + select(visible, stretch * dy, zero);
-    sums.spring[2] = sums.spring[2] + select(visible, stretch * dz, zero);
+    sums.spring[0] = sums.spring[0] + keep(visible, stretch * dx);
+    sums.spring[1] = sums.spring[1] + keep(visible, stretch * dy);
+    sums.spring[2] = sums.spring[2] + keep(visible, stretch * dz);
 
     // Can the axes be within personal space, now or kLookAhead on? Projected on any unit
     // axis u, two segments are at least as far apart as their projections (separating axis):

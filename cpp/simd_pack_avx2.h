@@ -59,6 +59,7 @@ inline M8 operator&(M8 a, M8 b) { return {_mm256_and_ps(a.v, b.v)}; }
 inline M8 operator|(M8 a, M8 b) { return {_mm256_or_ps(a.v, b.v)}; }
 inline M8 and_not(M8 a, M8 b) { return {_mm256_andnot_ps(b.v, a.v)}; }  // a & ~b
 inline F8 select(M8 m, F8 a, F8 b) { return {_mm256_blendv_ps(b.v, a.v, m.v)}; }  // m ? a : b
+inline F8 keep(M8 m, F8 a) { return {_mm256_and_ps(m.v, a.v)}; }  // m ? a : +0, the bits of select(m, a, +0)
 // Eight ints carried in a float pack as their bits, which only select may touch (no float
 // arithmetic or comparison: they may be denormals).
 inline F8 load_bits(const int* p) { return {_mm256_castsi256_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)))}; }
