@@ -54,6 +54,7 @@ struct Self {
   float optimal;   // m
   float personal;  // m, collision distance
   float cos_half_view;
+  int slot;
 };
 
 // Running sums of stage B, lane by lane.
@@ -396,8 +397,7 @@ inline void sense_one(const NeighbourData& data, const Self& f, Scratch& b, Lane
       }
     }
   }
-  // Pad the last pack with harmless values (its lanes are masked).
-  for (int k = n; k < (n + kLanes - 1) / kLanes * kLanes; ++k) b.j[k] = b.j[0];
+  fill_ints(b.j + n, f.slot);  // the last pack's lanes past the end: masked, but real slots
   sensed_batch(data, f, b, n, sums, owner, out);
   out[owner].sensed = base + n;
 }
@@ -422,7 +422,7 @@ inline void sense_from_list(const NeighbourData& data, int slot, const Self& f, 
     pack_store_ints(b.j + n, list + k0, pack_permutation(mask));
     n += __builtin_popcount(mask);
   }
-  for (int k = n; k < (n + kLanes - 1) / kLanes * kLanes; ++k) b.j[k] = b.j[0];
+  fill_ints(b.j + n, f.slot);  // the last pack's lanes past the end: masked, but real slots
   sensed_batch(data, f, b, n, sums, owner, out);
   out[owner].sensed = base + n;
 }
@@ -456,6 +456,7 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, Neighb
   b.contacts.n = 0;
   for (int s = begin; s < end; ++s) {
     Self f;
+    f.slot = s;
     f.p[0] = data.x[s];
     f.p[1] = data.y[s];
     f.p[2] = data.z[s];

@@ -147,6 +147,9 @@ inline void pack_store_ints(int* dst, const int* src, __m256i permutation) {  //
   const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src));
   _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst), _mm256_permutevar8x32_epi32(v, permutation));
 }
+inline void fill_ints(int* dst, int value) {  // dst[0..8) = value
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst), _mm256_set1_epi32(value));
+}
 inline void pack_store_index(int* dst, int base, __m256i permutation) {
   const __m256i index = _mm256_add_epi32(_mm256_set1_epi32(base), permutation);
   _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst), index);

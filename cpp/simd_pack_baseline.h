@@ -145,6 +145,10 @@ inline void pack_store_ints(int* dst, const int* src, PackLanes p) {  // src[0..
   int n = 0;
   for (int m = p.mask; m; m &= m - 1) dst[n++] = src[__builtin_ctz(m)];
 }
+inline void fill_ints(int* dst, int value) {  // dst[0..8) = value
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(dst), _mm_set1_epi32(value));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + 4), _mm_set1_epi32(value));
+}
 inline void pack_store_index(int* dst, int base, PackLanes p) {
   int n = 0;
   for (int m = p.mask; m; m &= m - 1) dst[n++] = base + __builtin_ctz(m);
