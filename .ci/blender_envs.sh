@@ -362,9 +362,10 @@ env_versions() {  # prints "BLENDER_VERSION PYTHON_VERSION" of $1
     echo "$out"
 }
 
-print_versions() {
-    local env v status=0
-    for env in "${ENVS[@]}"; do
+print_versions() {  # of the environments given, or of all
+    local env v status=0 envs=("$@")
+    [[ ${#envs[@]} -gt 0 ]] || envs=("${ENVS[@]}")
+    for env in "${envs[@]}"; do
         if ! env_available "$env"; then
             printf '%-7s %-24s %s\n' "$env" "not set up" "-"; status=1; continue
         fi
@@ -394,7 +395,8 @@ cmd_setup() {
         esac
     done
     log "setup finished in $(elapsed "$t0") s"
-    print_versions || status=1
+    # The environments just set up: one not asked for and not there is no failure of this setup.
+    print_versions "${targets[@]}" || status=1
     return $status
 }
 
