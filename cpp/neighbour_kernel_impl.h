@@ -243,6 +243,10 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
   const F8 li_ahead = li * splat(float(kSnoutOffset)), li_behind = li * splat(float(kSnoutOffset - 1.0));
   const F8 tail_share = splat(float(1.0 - kSnoutOffset)), snout_share = splat(float(-kSnoutOffset));
   const F8 look = splat(kLookAhead), relative = splat(1e-4f);
+  // The contact pre-test's: how far fish i swims in kLookAhead (m), and its share of the
+  // threshold, the collision distance and the margin's terms of its own.
+  const F8 reach_i = look * si;
+  const F8 margin_i = personal + relative * (li + reach_i);
   const F8 li_personal = splat(f.personal);
   for (int p = 0; p < n; p += kLanes) {
     const M8 valid = lanes_below(n - p);
@@ -298,7 +302,8 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
     if (!data.exhaustive_contacts) {
       const F8 aj = (hjx * dx + hjy * dy) + hjz * dz;     // h_j . r
       const F8 hh = (hjx * hix + hjy * hiy) + hjz * hiz;  // h_i . h_j
-      const F8 closing_u = look * (sj * aj - si * along);
+      const F8 reach_j = look * sj;  // m, how far fish j swims in kLookAhead
+      const F8 closing_u = reach_j * aj - reach_i * along;
       const F8 extent_i = max(li_ahead * along, li_behind * along);
       const F8 extent_j = lj * max(tail_share * aj, snout_share * aj);
       const F8 separation = (d2 + min(closing_u, zero)) - extent_i - extent_j;  // times d
@@ -306,9 +311,9 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
       const F8 q2 = (qx * qx + qy * qy) + qz * qz;
       const F8 bj = aj - along * hh;
       const F8 extent_q = lj * max(tail_share * bj, snout_share * bj);
-      const F8 closing_q = closing_u - along * (look * (sj * hh - si));
+      const F8 closing_q = closing_u - along * (reach_j * hh - reach_i);
       const F8 separation_q = (q2 + min(closing_q, zero)) - extent_q;  // times |q|
-      const F8 threshold = personal + relative * (((d + li) + lj) + look * (si + sj));
+      const F8 threshold = margin_i + relative * ((d + lj) + reach_j);
       const M8 apart_q = (separation_q > zero) & (separation_q * separation_q > (threshold * threshold) * q2);
       candidate = and_not(and_not(valid, separation > threshold * d), apart_q);
     }
