@@ -54,7 +54,7 @@ struct Self {
   float optimal;   // m
   float personal;  // m, collision distance
   float cos_half_view;
-  int slot;
+  int slot;  // its own
 };
 
 // Running sums of stage B, lane by lane.
@@ -247,7 +247,6 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
   // threshold, the collision distance and the margin's terms of its own.
   const F8 reach_i = look * si;
   const F8 margin_i = personal + relative * (li + reach_i);
-  const F8 li_personal = splat(f.personal);
   for (int p = 0; p < n; p += kLanes) {
     const M8 valid = lanes_below(n - p);
     const int* j = b.j + p;
@@ -334,7 +333,7 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
     store(c + kCiy * row, hiy);
     store(c + kCiz * row, hiz);
     store(c + kCli * row, li);
-    store(c + kCpersonal * row, li_personal);
+    store(c + kCpersonal * row, personal);
     store(c + kCsi * row, si);
     for (int l = 0; l < kLanes; ++l) k.owner[k.n + l] = owner;
     k.n += __builtin_popcount(mask);
@@ -409,8 +408,9 @@ inline void sense_one(const NeighbourData& data, const Self& f, Scratch& b, Lane
 
 // Stage A from the fish's Verlet list instead of the grid: the entries within its perception
 // radius, the same test as sense_one's, left-packed into the batch in list order.
-inline void sense_from_list(const NeighbourData& data, int slot, const Self& f, Scratch& b, LaneSums& sums,
-                            int owner, NeighbourSums* out) {
+inline void sense_from_list(const NeighbourData& data, const Self& f, Scratch& b, LaneSums& sums, int owner,
+                            NeighbourSums* out) {
+  const int slot = f.slot;
   const int* const list = data.lists.blocks[slot / kListBlock] + data.lists.begin[slot];
   const int size = data.lists.size[slot];
   const F8 px = splat(f.p[0]), py = splat(f.p[1]), pz = splat(f.p[2]);
@@ -485,7 +485,7 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, Neighb
     NeighbourSums& o = out[s - begin];
     for (int a = 0; a < 3; ++a) o.personal_space[a] = 0.0f;  // stage C adds to it, perhaps later
     if (data.lists.blocks != nullptr) {
-      sense_from_list(data, s, f, b, sums, s - begin, out);
+      sense_from_list(data, f, b, sums, s - begin, out);
     } else {
       sense_one(data, f, b, sums, s - begin, out);
     }

@@ -65,6 +65,7 @@ inline F8 select(M8 m, F8 a, F8 b) {  // m ? a : b
   return {_mm_or_ps(_mm_and_ps(m.lo, a.lo), _mm_andnot_ps(m.lo, b.lo)),
           _mm_or_ps(_mm_and_ps(m.hi, a.hi), _mm_andnot_ps(m.hi, b.hi))};
 }
+inline F8 keep(M8 m, F8 a) { return {_mm_and_ps(m.lo, a.lo), _mm_and_ps(m.hi, a.hi)}; }  // m ? a : +0, the bits of select(m, a, +0)
 // Eight ints carried in a float pack as their bits, which only select may touch (no float
 // arithmetic or comparison: they may be denormals).
 inline F8 load_bits(const int* p) {
@@ -75,7 +76,6 @@ inline void store_bits(int* p, F8 a) {
   _mm_storeu_si128(reinterpret_cast<__m128i*>(p), _mm_castps_si128(a.lo));
   _mm_storeu_si128(reinterpret_cast<__m128i*>(p + 4), _mm_castps_si128(a.hi));
 }
-inline F8 keep(M8 m, F8 a) { return {_mm_and_ps(m.lo, a.lo), _mm_and_ps(m.hi, a.hi)}; }  // m ? a : +0, the bits of select(m, a, +0)
 inline int bits(M8 m) { return _mm_movemask_ps(m.lo) | (_mm_movemask_ps(m.hi) << 4); }
 // The lanes summed in the fixed order ((0 + 1) + (2 + 3)) + ((4 + 5) + (6 + 7)).
 inline float lane_sum(F8 a) {
