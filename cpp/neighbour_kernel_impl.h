@@ -154,8 +154,9 @@ inline void contacts(Contacts& k, NeighbourSums* out) {
   for (int q = n; q < padded; ++q) {  // pad with a real pair; its push is not added
     for (int field = 0; field < kCFields; ++field) k.c[field][q] = k.c[field][0];
   }
-  // Where fish j is kLookAhead on, if both keep their velocities, and how far it is now: the
-  // operations stage B's tests took (the same bits).
+  // Where fish j is kLookAhead on relative to fish i, if both keep their velocities, and how
+  // far it is now (the d stage B found, to the bit), for the candidates alone: stage B's
+  // pre-test needs only the projections of that motion.
   const F8 look = splat(kLookAhead);
   for (int q = 0; q < padded; q += kLanes) {
     const F8 dx = load(k.c[kCx] + q), dy = load(k.c[kCy] + q), dz = load(k.c[kCz] + q);
@@ -506,7 +507,10 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, Neighb
     alignas(32) int slot[kLanes];
     store_bits(slot, sums.nearest_slot);
     int j = at != 0 ? slot[__builtin_ctz(at)] : 0;
-    for (at &= at - 1; at != 0; at &= at - 1) j = slot[__builtin_ctz(at)] < j ? slot[__builtin_ctz(at)] : j;
+    for (at &= at - 1; at != 0; at &= at - 1) {
+      const int other = slot[__builtin_ctz(at)];
+      j = other < j ? other : j;
+    }
     o.nearest_distance2 = nearest_d2;
     const float* nearest = data.record + std::size_t(kRecordFloats) * j;  // in cache since stage B
     for (int a = 0; a < 3; ++a) o.nearest_offset[a] = any ? nearest[kRecordX + a] - f.p[a] : 0.0f;
