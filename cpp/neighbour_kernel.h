@@ -21,8 +21,9 @@ constexpr int kListBlock = 256;
 constexpr int kListPadding = 8;
 
 /// Verlet lists (neighbour_lists.h): each slot's candidate neighbours, a superset of those
-/// within its perception radius. Slot s's are blocks[s / kListBlock][begin[s] + k], k <
-/// size[s]; each block is readable kListPadding entries past its last. blocks null: none.
+/// within its perception radius, as record offsets (slot << kRecordShift, bytes). Slot s's are
+/// blocks[s / kListBlock][begin[s] + k], k < size[s]; each block is readable kListPadding
+/// entries past its last. blocks null: none.
 struct NeighbourListView {
   const int* const* blocks = nullptr;
   const int* begin = nullptr;
@@ -37,6 +38,10 @@ enum RecordField {
   kRecordSpeed,                     // m/s
   kRecordFloats
 };
+/// A slot's record starts slot << kRecordShift bytes into the snapshot's records: the kernels
+/// keep neighbours as such offsets, which address a record with no arithmetic.
+constexpr int kRecordShift = 5;
+static_assert((1 << kRecordShift) == kRecordFloats * sizeof(float), "a record is 32 bytes");
 
 /// The school in the grid's sorted order, and the grid over it: positions as struct of arrays
 /// (the grid rows are scanned eight fish at a time), and each fish's whole state as one record

@@ -62,7 +62,7 @@ struct LaneSums {
   F8 heading[3];
   F8 spring[3];
   F8 nearest_d2;
-  F8 nearest_slot;  // its slot, as int bits (load_bits)
+  F8 nearest_record;  // its record offset (kRecordShift), as int bits (load_bits)
   int visible = 0;
 };
 
@@ -85,7 +85,7 @@ struct Contacts {
 
 // The list of sensed neighbours (stage A -> B), with room for a whole batch plus one pack.
 struct Scratch {
-  alignas(32) int j[kBatch + kLanes];  // sensed neighbours' slots
+  alignas(32) int j[kBatch + kLanes];  // sensed neighbours' record offsets (kRecordShift)
   Contacts contacts;
 };
 
@@ -262,7 +262,7 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
     // Nearest neighbour in every direction: the first at the smallest distance.
     const M8 closer = valid & (d2 < sums.nearest_d2);
     sums.nearest_d2 = select(closer, d2, sums.nearest_d2);
-    sums.nearest_slot = select(closer, load_bits(j), sums.nearest_slot);
+    sums.nearest_record = select(closer, load_bits(j), sums.nearest_record);
 
     // The eyes see all but a blind sector behind; the lateral line (personal space) senses
     // all round.
@@ -395,14 +395,14 @@ inline void sense_one(const NeighbourData& data, const Self& f, Scratch& b, Lane
           if (n + (end - piece) > kBatch) flush_whole_packs(data, f, b, &n, &base, sums, owner, out);
           for (int j0 = piece; j0 < end; j0 += kLanes) {
             const int mask = within_range(load(xs + j0) - px, load(ys + j0) - py, load(zs + j0) - pz, radius2, end - j0);
-            pack_store_index(b.j + n, j0, pack_permutation(mask));
+            pack_store_index(b.j + n, j0, pack_permutation(mask), kRecordShift);
             n += __builtin_popcount(mask);
           }
         }
       }
     }
   }
-  fill_ints(b.j + n, f.slot);  // the last pack's lanes past the end: masked, but real slots
+  fill_ints(b.j + n, f.slot << kRecordShift);  // the last pack's lanes past the end: masked
   sensed_batch(data, f, b, n, sums, owner, out);
   out[owner].sensed = base + n;
 }
@@ -428,16 +428,16 @@ inline void sense_from_list(const NeighbourData& data, const Self& f, Scratch& b
     pack_store_ints(b.j + n, list + k0, pack_permutation(mask));
     n += __builtin_popcount(mask);
   }
-  fill_ints(b.j + n, f.slot);  // the last pack's lanes past the end: masked, but real slots
+  fill_ints(b.j + n, f.slot << kRecordShift);  // the last pack's lanes past the end: masked
   sensed_batch(data, f, b, n, sums, owner, out);
   out[owner].sensed = base + n;
 }
 
 // The slots j within radius + skin[j] (m) of slot `slot`'s position (all but those at distance
-// zero), in the grid's row order, into out[0, capacity); returns how many there are. The grid is
-// scanned to radius + max_skin (max_skin >= every skin[j]; skin readable kSnapshotPadding past
-// the last slot). All were written if that count plus kLanes is at most `capacity`; if not, the
-// caller makes room and asks again.
+// zero), in the grid's row order, into out[0, capacity) as record offsets (j << kRecordShift);
+// returns how many there are. The grid is scanned to radius + max_skin (max_skin >= every
+// skin[j]; skin readable kSnapshotPadding past the last slot). All were written if that count
+// plus kLanes is at most `capacity`; if not, the caller makes room and asks again.
 int list_neighbours_impl(const NeighbourData& data, int slot, float radius, const float* skin, float max_skin,
                          int* out, int capacity) {
   const float p[3] = {data.x[slot], data.y[slot], data.z[slot]};
@@ -449,7 +449,7 @@ int list_neighbours_impl(const NeighbourData& data, int slot, float radius, cons
       const F8 reach = own + load(skin + j0);
       const int mask = within_range(load(data.x + j0) - px, load(data.y + j0) - py, load(data.z + j0) - pz,
                                     reach * reach, end - j0);
-      if (n + kLanes <= capacity) pack_store_index(out + n, j0, pack_permutation(mask));
+      if (n + kLanes <= capacity) pack_store_index(out + n, j0, pack_permutation(mask), kRecordShift);
       n += __builtin_popcount(mask);
     }
   });
@@ -482,7 +482,7 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, Neighb
     const F8 zero = splat(0.0f);
     for (int a = 0; a < 3; ++a) sums.heading[a] = sums.spring[a] = zero;
     sums.nearest_d2 = splat(__builtin_inff());
-    sums.nearest_slot = zero;
+    sums.nearest_record = zero;
     NeighbourSums& o = out[s - begin];
     for (int a = 0; a < 3; ++a) o.personal_space[a] = 0.0f;  // stage C adds to it, perhaps later
     if (data.lists.blocks != nullptr) {
@@ -504,15 +504,15 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, Neighb
     const float nearest_d2 = lane_min(sums.nearest_d2);
     const bool any = nearest_d2 < __builtin_inff();
     int at = ~bits(sums.nearest_d2 != splat(nearest_d2)) & ((1 << kLanes) - 1);  // lanes at it
-    alignas(32) int slot[kLanes];
-    store_bits(slot, sums.nearest_slot);
-    int j = at != 0 ? slot[__builtin_ctz(at)] : 0;
+    alignas(32) int offset[kLanes];  // record offsets, in the slots' order
+    store_bits(offset, sums.nearest_record);
+    int j = at != 0 ? offset[__builtin_ctz(at)] : 0;
     for (at &= at - 1; at != 0; at &= at - 1) {
-      const int other = slot[__builtin_ctz(at)];
+      const int other = offset[__builtin_ctz(at)];
       j = other < j ? other : j;
     }
     o.nearest_distance2 = nearest_d2;
-    const float* nearest = data.record + std::size_t(kRecordFloats) * j;  // in cache since stage B
+    const float* nearest = record_at(data.record, j);  // in cache since stage B
     for (int a = 0; a < 3; ++a) o.nearest_offset[a] = any ? nearest[kRecordX + a] - f.p[a] : 0.0f;
     o.visible = sums.visible;
   }

@@ -80,13 +80,18 @@ inline M8 lanes_below(int k) {  // lane l is set when l < k
   const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   return {_mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(k), iota))};
 }
-// The first three floats (the position) of eight 8-float records, records + 8 index[l], as
-// three packs: half-record loads and a 4 x 4 transpose in each 128-bit half.
-inline void gather_positions(const float* records, const int* index, F8 out[3]) {
+// Record l starts offset[l] bytes past `records` (8 floats a record: 32 bytes a slot), so each
+// load's address is one register plus another, with no index arithmetic.
+inline const float* record_at(const float* records, int offset) {
+  return reinterpret_cast<const float*>(reinterpret_cast<const char*>(records) + offset);
+}
+// The first three floats (the position) of eight 8-float records as three packs: half-record
+// loads and a 4 x 4 transpose in each 128-bit half.
+inline void gather_positions(const float* records, const int* offset, F8 out[3]) {
   __m256 a[4];
   for (int l = 0; l < 4; ++l) {
-    a[l] = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(records + 8 * index[l])),
-                                _mm_loadu_ps(records + 8 * index[l + 4]), 1);
+    a[l] = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(record_at(records, offset[l]))),
+                                _mm_loadu_ps(record_at(records, offset[l + 4])), 1);
   }
   const __m256 t0 = _mm256_unpacklo_ps(a[0], a[1]), t1 = _mm256_unpackhi_ps(a[0], a[1]);
   const __m256 t2 = _mm256_unpacklo_ps(a[2], a[3]), t3 = _mm256_unpackhi_ps(a[2], a[3]);
@@ -95,11 +100,11 @@ inline void gather_positions(const float* records, const int* index, F8 out[3]) 
   out[2].v = _mm256_shuffle_ps(t1, t3, 0x44);
 }
 
-// Eight 8-float records, records + 8 index[l], as eight packs: out[f] lane l is field f of
-// record l. Eight loads and an 8 x 8 transpose, in place of eight gathers.
-inline void gather_records(const float* records, const int* index, F8 out[8]) {
+// Eight 8-float records as eight packs: out[f] lane l is field f of record l. Eight loads and
+// an 8 x 8 transpose, in place of eight gathers.
+inline void gather_records(const float* records, const int* offset, F8 out[8]) {
   __m256 r[8];
-  for (int l = 0; l < 8; ++l) r[l] = _mm256_loadu_ps(records + 8 * index[l]);
+  for (int l = 0; l < 8; ++l) r[l] = _mm256_loadu_ps(record_at(records, offset[l]));
   // Pairs of records interleaved, then fours, within each 128-bit half...
   const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
   const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
@@ -150,9 +155,10 @@ inline void pack_store_ints(int* dst, const int* src, __m256i permutation) {  //
 inline void fill_ints(int* dst, int value) {  // dst[0..8) = value
   _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst), _mm256_set1_epi32(value));
 }
-inline void pack_store_index(int* dst, int base, __m256i permutation) {
+// (base + lane) << shift of the lanes packed: the record offsets of slots base + lane.
+inline void pack_store_index(int* dst, int base, __m256i permutation, int shift) {
   const __m256i index = _mm256_add_epi32(_mm256_set1_epi32(base), permutation);
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst), index);
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst), _mm256_slli_epi32(index, shift));
 }
 
 inline D4 splat_d(double a) { return {_mm256_set1_pd(a)}; }

@@ -95,14 +95,18 @@ inline M8 lanes_below(int k) {  // lane l is set when l < k
   return {_mm_castsi128_ps(_mm_cmpgt_epi32(n, _mm_setr_epi32(0, 1, 2, 3))),
           _mm_castsi128_ps(_mm_cmpgt_epi32(n, _mm_setr_epi32(4, 5, 6, 7)))};
 }
-// The first three floats (the position) of eight 8-float records, records + 8 index[l], as
-// three packs: half-record loads and a 4 x 4 transpose for each four lanes.
-inline void gather_positions(const float* records, const int* index, F8 out[3]) {
+// Record l starts offset[l] bytes past `records`, as in simd_pack_avx2.h.
+inline const float* record_at(const float* records, int offset) {
+  return reinterpret_cast<const float*>(reinterpret_cast<const char*>(records) + offset);
+}
+// The first three floats (the position) of eight 8-float records as three packs: half-record
+// loads and a 4 x 4 transpose for each four lanes.
+inline void gather_positions(const float* records, const int* offset, F8 out[3]) {
   for (int lanes = 0; lanes < 2; ++lanes) {
-    __m128 a = _mm_loadu_ps(records + 8 * index[4 * lanes + 0]);
-    __m128 b = _mm_loadu_ps(records + 8 * index[4 * lanes + 1]);
-    __m128 c = _mm_loadu_ps(records + 8 * index[4 * lanes + 2]);
-    __m128 d = _mm_loadu_ps(records + 8 * index[4 * lanes + 3]);
+    __m128 a = _mm_loadu_ps(record_at(records, offset[4 * lanes + 0]));
+    __m128 b = _mm_loadu_ps(record_at(records, offset[4 * lanes + 1]));
+    __m128 c = _mm_loadu_ps(record_at(records, offset[4 * lanes + 2]));
+    __m128 d = _mm_loadu_ps(record_at(records, offset[4 * lanes + 3]));
     _MM_TRANSPOSE4_PS(a, b, c, d);
     (lanes ? out[0].hi : out[0].lo) = a;
     (lanes ? out[1].hi : out[1].lo) = b;
@@ -110,15 +114,15 @@ inline void gather_positions(const float* records, const int* index, F8 out[3]) 
   }
 }
 
-// Eight 8-float records, records + 8 index[l], as eight packs: out[f] lane l is field f of
-// record l. Each record's two halves loaded whole, then four 4 x 4 transposes.
-inline void gather_records(const float* records, const int* index, F8 out[8]) {
+// Eight 8-float records as eight packs: out[f] lane l is field f of record l. Each record's
+// two halves loaded whole, then four 4 x 4 transposes.
+inline void gather_records(const float* records, const int* offset, F8 out[8]) {
   for (int half = 0; half < 2; ++half) {      // fields 0-3, then 4-7
     for (int lanes = 0; lanes < 2; ++lanes) {  // records 0-3, then 4-7
-      __m128 a = _mm_loadu_ps(records + 8 * index[4 * lanes + 0] + 4 * half);
-      __m128 b = _mm_loadu_ps(records + 8 * index[4 * lanes + 1] + 4 * half);
-      __m128 c = _mm_loadu_ps(records + 8 * index[4 * lanes + 2] + 4 * half);
-      __m128 d = _mm_loadu_ps(records + 8 * index[4 * lanes + 3] + 4 * half);
+      __m128 a = _mm_loadu_ps(record_at(records, offset[4 * lanes + 0]) + 4 * half);
+      __m128 b = _mm_loadu_ps(record_at(records, offset[4 * lanes + 1]) + 4 * half);
+      __m128 c = _mm_loadu_ps(record_at(records, offset[4 * lanes + 2]) + 4 * half);
+      __m128 d = _mm_loadu_ps(record_at(records, offset[4 * lanes + 3]) + 4 * half);
       _MM_TRANSPOSE4_PS(a, b, c, d);
       __m128* field[4];
       for (int f = 0; f < 4; ++f) field[f] = lanes ? &out[4 * half + f].hi : &out[4 * half + f].lo;
@@ -149,9 +153,10 @@ inline void fill_ints(int* dst, int value) {  // dst[0..8) = value
   _mm_storeu_si128(reinterpret_cast<__m128i*>(dst), _mm_set1_epi32(value));
   _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + 4), _mm_set1_epi32(value));
 }
-inline void pack_store_index(int* dst, int base, PackLanes p) {
+// (base + lane) << shift of the lanes packed: the record offsets of slots base + lane.
+inline void pack_store_index(int* dst, int base, PackLanes p, int shift) {
   int n = 0;
-  for (int m = p.mask; m; m &= m - 1) dst[n++] = base + __builtin_ctz(m);
+  for (int m = p.mask; m; m &= m - 1) dst[n++] = (base + __builtin_ctz(m)) << shift;
 }
 
 inline D4 splat_d(double a) { return {_mm_set1_pd(a), _mm_set1_pd(a)}; }
