@@ -74,7 +74,11 @@ def ensure_valgrind():
         return
     if os.geteuid() != 0:
         sys.exit("instructions.py: valgrind is missing; install it (apt-get install valgrind) or run as root")
-    subprocess.run(["apt-get", "install", "-y", "-q", "valgrind"], check=True, stdout=subprocess.DEVNULL)
+    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
+    install = ["apt-get", "install", "-y", "-q", "--no-install-recommends", "valgrind"]
+    if subprocess.run(install, env=env, stdout=subprocess.DEVNULL).returncode != 0:  # no package lists yet
+        subprocess.run(["apt-get", "update", "-q"], env=env, check=True, stdout=subprocess.DEVNULL)
+        subprocess.run(install, env=env, check=True, stdout=subprocess.DEVNULL)
 
 
 def build_profile_module():
