@@ -37,6 +37,7 @@ struct MotionBlock {
   alignas(32) float nearest_offset[3][kLanes];  // m
   alignas(32) float nearest_distance2[kLanes];  // m^2
   alignas(32) float personal_space[3][kLanes];
+  alignas(32) float separation[3][kLanes];  // m, added to the position (NeighbourSums)
   alignas(32) float heading_sum[3][kLanes];
   alignas(32) float spring_sum[3][kLanes];  // m
   alignas(32) float visible[kLanes];        // a count, exact in float

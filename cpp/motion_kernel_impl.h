@@ -134,11 +134,17 @@ inline void integrate_pack(MotionBlock& b, int at, float dt_s, float smoothing_s
   const F8 now_yaw_rate = load(b.yaw_rate + at);
   store(b.yaw_rate + at, now_yaw_rate + smoothing * (yaw_rate - now_yaw_rate));
 
-  // Semi-implicit Euler: the new velocity moves the fish.
+  // Semi-implicit Euler: the new velocity moves the fish. The separation from bodies closer
+  // than the least clearance (neighbour_kernel.h) moves it sideways out of them, its part
+  // across the new heading only: the fish's progress along its path, and so the radius of the
+  // path it sweeps, are what locomotion set.
   const F8 stride = dt * speed;
-  store(b.position[0] + at, load(b.position[0] + at) + stride * tx);
-  store(b.position[1] + at, load(b.position[1] + at) + stride * ty);
-  store(b.position[2] + at, load(b.position[2] + at) + stride * tz);
+  F8 ex = load(b.separation[0] + at), ey = load(b.separation[1] + at), ez = load(b.separation[2] + at);
+  const F8 forward = dot3(ex, ey, ez, tx, ty, tz);
+  ex = ex - forward * tx, ey = ey - forward * ty, ez = ez - forward * tz;
+  store(b.position[0] + at, (load(b.position[0] + at) + stride * tx) + ex);
+  store(b.position[1] + at, (load(b.position[1] + at) + stride * ty) + ey);
+  store(b.position[2] + at, (load(b.position[2] + at) + stride * tz) + ez);
 
   // The wave's phase is integrated, phi += 2 pi f dt, so the body never jumps when f changes;
   // f from Nagai's swimming number (tail_beat_frequency, motion.h).

@@ -63,11 +63,16 @@ struct NeighbourData {
   int exhaustive_contacts;
 };
 
+/// The least gap between two fish's body axes (L, of the fish that moves), kept as a
+/// constraint: a body is about 0.1 L wide, and the rest is room for one substep's turn.
+constexpr float kMinAxisClearance = 0.15f;
+
 /// Sums over the neighbours within perception range.
 struct NeighbourSums {
   float nearest_offset[3];   // m, toward the nearest neighbour
   float nearest_distance2;   // m^2, infinity if none
   float personal_space[3];   // sum of the pushes out of personal space, each of size <= 1
+  float separation[3];       // m, the move out of bodies closer than kMinAxisClearance now
   float heading_sum[3];      // visible neighbours' headings
   float spring_sum[3];       // m, visible neighbours' f(r) = (|r| - D) r / |r|
   int visible;               // within the field of view

@@ -219,10 +219,22 @@ inline void contacts(Contacts& k, NeighbourSums* out) {
     store(term[0], keep(inside, along_push * hx + across_weight * (push_x - along_push * hx)));
     store(term[1], keep(inside, along_push * hy + across_weight * (push_y - along_push * hy)));
     store(term[2], keep(inside, along_push * hz + across_weight * (push_z - along_push * hz)));
+    // Bodies closer than the least clearance now are moved apart, each fish by half the
+    // shortfall, straight away from the other (position-based dynamics, Mueller et al. 2007, one
+    // Jacobi step: each fish's move is from the positions at the substep's start, so the order
+    // the fish are taken in does not matter). The clearance is at most the collision distance,
+    // so every such pair is a candidate.
+    const F8 clearance = min(splat(kMinAxisClearance) * load(k.c[kCli] + q), personal);
+    const F8 shortfall = keep(g_now < clearance, splat(0.5f) * (clearance - g_now));
+    alignas(32) float move[3][kLanes];
+    store(move[0], -ax * shortfall);
+    store(move[1], -ay * shortfall);
+    store(move[2], -az * shortfall);
     const int lanes = n - q < kLanes ? n - q : kLanes;
     for (int l = 0; l < lanes; ++l) {
-      float* sum = out[k.owner[q + l]].personal_space;
-      for (int a = 0; a < 3; ++a) sum[a] += term[a][l];
+      NeighbourSums& o = out[k.owner[q + l]];
+      for (int a = 0; a < 3; ++a) o.personal_space[a] += term[a][l];
+      for (int a = 0; a < 3; ++a) o.separation[a] += move[a][l];
     }
   }
   k.n = 0;
@@ -484,7 +496,7 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, Neighb
     sums.nearest_d2 = splat(__builtin_inff());
     sums.nearest_record = zero;
     NeighbourSums& o = out[s - begin];
-    for (int a = 0; a < 3; ++a) o.personal_space[a] = 0.0f;  // stage C adds to it, perhaps later
+    for (int a = 0; a < 3; ++a) o.personal_space[a] = o.separation[a] = 0.0f;  // stage C adds, perhaps later
     if (data.lists.blocks != nullptr) {
       sense_from_list(data, f, b, sums, s - begin, out);
     } else {

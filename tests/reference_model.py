@@ -11,6 +11,7 @@ import numpy as np
 
 TWO_PI = 2.0 * np.pi
 TURNING_SPEED_FLOOR = 0.05  # L/s
+MIN_AXIS_CLEARANCE = 0.15  # L, the least gap kept between two body axes (cpp/neighbour_kernel.h)
 
 
 # --- counter-based random numbers (cpp/random.h) ------------------------------------------
@@ -170,6 +171,25 @@ def steering_requests(x, heading, speed, lengths, p):
     return collision, boundary, alignment, schooling, sensed.sum(axis=1)
 
 
+def separation(x, heading, lengths, p):
+    """Each fish's move out of bodies closer than the least clearance now (m): half the shortfall
+    of each such pair, straight away from the other fish (cpp/neighbour_kernel_impl.h)."""
+    r = x[None, :, :] - x[:, None, :]
+    d2 = (r**2).sum(axis=2)
+    radius = p.perception_radius * lengths
+    sensed = (d2 <= (radius**2)[:, None]) & (d2 > 0)
+    np.fill_diagonal(sensed, False)
+    gap, _ = axis_gaps(r, heading, lengths)
+    g_now = np.linalg.norm(gap, axis=2)
+    d = np.sqrt(d2)
+    r_hat = np.divide(r, d[:, :, None], out=np.zeros_like(r), where=d[:, :, None] > 0)
+    personal_radius = p.collision_distance * lengths[:, None]
+    away = np.where((g_now > 1e-6 * personal_radius)[:, :, None], gap / np.where(g_now > 0, g_now, 1)[:, :, None], r_hat)
+    clearance = np.minimum(MIN_AXIS_CLEARANCE * lengths, p.collision_distance * lengths)[:, None]
+    shortfall = np.where(sensed & (g_now < clearance), 0.5 * (clearance - g_now), 0.0)
+    return -(away * shortfall[:, :, None]).sum(axis=1)
+
+
 def allocate(requests, budget):
     """Reynolds' prioritised allocation: whole requests while the budget lasts, then a part."""
     total = np.zeros_like(requests[0])
@@ -281,7 +301,12 @@ def step(x, heading, speed, phase, yaw_rate, lengths, sw, p, dt, substep, turnin
     collision, boundary, alignment, schooling, _ = steering_requests(x, heading, speed, lengths, p)
     steer = allocate([boundary, collision, alignment, schooling], p.max_acceleration * lengths)
     noise = wander_noise(p.seed, len(x), substep) if p.wander > 0 else np.zeros((len(x), 2))
-    return integrate(x, heading, speed, phase, yaw_rate, lengths, sw, steer, noise, dt, p, turning_round)
+    new_x, new_heading, *rest = integrate(x, heading, speed, phase, yaw_rate, lengths, sw, steer, noise, dt, p,
+                                          turning_round)
+    # The separation moves each fish sideways only: its part across the new heading.
+    move = separation(x, heading, lengths, p)
+    move -= (move * new_heading).sum(axis=1, keepdims=True) * new_heading
+    return (new_x + move, new_heading, *rest)
 
 
 # --- the body frame and the wave (cpp/motion.cpp, cpp/swim_wave.cpp) ---------------------------

@@ -63,6 +63,42 @@ def test_bodies_never_interpenetrate(long_run):
     assert worst > BODY_WIDTH
 
 
+@pytest.mark.parametrize("seed", [25, 29])
+def test_bodies_never_interpenetrate_in_runs_that_once_did(seed):
+    # Personal space is a steering request, and in these runs it once let two bodies touch
+    # (0.070 and 0.037 L: two fish side by side, the front one's turn swinging its tail into
+    # the other's head); the least-clearance constraint keeps them apart.
+    run = shoal.simulate(shoal.SchoolParams(count=120, seed=seed), 24 * 60, fps=24)
+    worst = min(min_body_clearance(run.positions[f], run.orientations[f], run.body_lengths)
+                for f in range(run.frames))
+    assert worst > BODY_WIDTH
+
+
+def test_bodies_closer_than_the_least_clearance_are_moved_apart_at_once():
+    # Two parallel fish whose axes are 0.05 L apart, side by side: each is moved out by half
+    # of the shortfall below the least clearance (0.15 L) in the same substep, straight away
+    # from the other, on top of its swim along its heading.
+    p = shoal.SchoolParams(count=2, wander=0.0, body_length_spread=0.0)
+    school = shoal.School(p)
+    length = float(school.body_lengths[0])
+    gap = 0.05 * length
+    positions = np.array([[0.0, 0.0, 0.0], [0.0, gap, 0.0]], np.float32)
+    speed = 2.0 * length
+    school.set_state(positions, np.array([[speed, 0, 0], [speed, 0, 0]], np.float32))
+    school.step(p.max_substep)
+    y = school.positions[:, 1].astype(np.float64)
+    shortfall = 0.15 * length - gap
+    # Each fish's personal space turns it away from the other too, at most at max_turn_rate:
+    # that swim sideways, and the move's part along the turned heading (left out), are the
+    # tolerance.
+    turn = p.max_turn_rate * p.max_substep
+    tolerance = speed * p.max_substep * np.sin(turn) + 0.5 * shortfall * (1 - np.cos(turn))
+    assert y[0] == pytest.approx(-0.5 * shortfall, abs=tolerance)
+    assert y[1] == pytest.approx(gap + 0.5 * shortfall, abs=tolerance)
+    assert y[1] - y[0] >= 0.15 * length - 2 * tolerance
+    assert tolerance < 0.1 * shortfall  # the move is the constraint's, not the swim's
+
+
 def test_orientation_follows_velocity_and_stays_upright(long_run):
     q = long_run.orientations.reshape(-1, 4).astype(np.float64)
     np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1, atol=1e-5)

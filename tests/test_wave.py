@@ -134,18 +134,23 @@ def test_phase_is_integrated_from_the_frequency():
 
 
 def test_body_never_jumps_when_a_fish_speeds_up():
-    # The phase is integrated, so tripling the speed changes the beat's rate, not its place:
-    # one short step later every bone has moved by no more than the faster wave allows. (With
-    # theta = A sin(2 pi f t - d) instead, the phase would jump by 2 pi (f' - f) t.)
+    # The phase is integrated, so tripling the speed changes the beat's rate, not its place: one
+    # short step later every bone is where the old phase puts it at the new speed and turn rate
+    # (ref.bone_angles: the amplitude grows with speed, the bend into a turn eases), moved on by
+    # no more than the faster wave allows. (With theta = A sin(2 pi f t - d) instead, the phase
+    # would jump by 2 pi (f' - f) t.)
     school = shoal.School(shoal.SchoolParams(count=20, seed=4, wander=0.0))
     school.advance(240, 24)  # ten seconds in: 2 pi f t is large
-    before = school.bone_angles
+    phase_before = school.phases.astype(np.float64)
     school.set_state(school.positions, 3 * school.velocities)
     dt = 0.002
     school.step(dt)
+    speed = np.linalg.norm(school.velocities.astype(np.float64), axis=1)
+    at_old_phase = ref.bone_angles(phase_before, speed, school.yaw_rates.astype(np.float64),
+                                   school.body_lengths.astype(np.float64), school.wave_amplitude.astype(np.float64),
+                                   school.wave_delay.astype(np.float64), FRACTIONS, school.params)
     bound = np.abs(school.wave_amplitude) * 2 * np.pi * school.tail_beat_frequency.max() * dt
-    change = np.abs(school.bone_angles - before)
-    assert np.all(change <= bound + 0.01)
+    assert np.all(np.abs(school.bone_angles - at_old_phase) <= bound + 2e-4)  # 2e-4: float rounding, as in test_reference_model
 
 
 def test_body_bends_concave_toward_a_turn():
