@@ -52,8 +52,12 @@ import sys, shoal
 n, warm, steps = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
 p = shoal.SchoolParams(count=n, seed=1)
 s = shoal.School(p, threads=1)
-for _ in range(warm + steps):
+for _ in range(warm):
     s.step(p.max_substep)
+before = s.neighbour_list_rebuilds
+for _ in range(steps):
+    s.step(p.max_substep)
+print("rebuilds", s.neighbour_list_rebuilds - before)
 """
 
 
@@ -98,7 +102,7 @@ def run_cachegrind(module_dir, fish, warm, steps, out_file):
     cmd = ["valgrind", "--tool=cachegrind", "--cache-sim=no", "--branch-sim=yes",
            f"--cachegrind-out-file={out_file}", os.path.realpath(sys.executable), "-c", CHILD,
            str(fish), str(warm), str(steps)]
-    return subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
 def load_counts(path):
@@ -135,10 +139,13 @@ def measure(args, module_dir):
         t0 = time.perf_counter()
         procs = [run_cachegrind(module_dir, args.fish, args.warmup, 0, base),
                  run_cachegrind(module_dir, args.fish, args.warmup, args.steps, more)]
+        outs = []
         for p in procs:
-            _, err = p.communicate()
+            out, err = p.communicate()
             if p.returncode:
                 sys.exit(f"instructions.py: valgrind failed:\n{err[-2000:]}")
+            outs.append(out)
+        rebuilds = int(outs[1].split("rebuilds")[-1].split()[0])
         a, b = load_counts(base), load_counts(more)
         seconds = time.perf_counter() - t0
     fish_steps = args.fish * args.steps
@@ -151,7 +158,8 @@ def measure(args, module_dir):
         d = [b.get(fn, [0, 0])[k] - a.get(fn, [0, 0])[k] for k in (0, 1)]
         parts[part_of(fn)][0] += d[0] / fish_steps
         parts[part_of(fn)][1] += d[1] / fish_steps
-    return {k: {"instructions": round(v[0], 1), "mispredicts": round(v[1], 3)} for k, v in parts.items()}, seconds
+    parts = {k: {"instructions": round(v[0], 1), "mispredicts": round(v[1], 3)} for k, v in parts.items()}
+    return parts, rebuilds, seconds
 
 
 def report(res, old=None):
@@ -175,6 +183,12 @@ def report(res, old=None):
         old_total = sum(v["instructions"] for v in old["parts"].values())
         line += f"{'':17s}   {100 * (total / old_total - 1):+6.1f} %"
     print(line)
+    # The list rebuild's share goes with how often the lists are rebuilt, which a change that
+    # moves the fish changes: compare it between runs that rebuilt as often.
+    rebuilt = f"  list rebuilds in the counted substeps: {res['list_rebuilds']}"
+    if old and "list_rebuilds" in old:
+        rebuilt += f" (the earlier run: {old['list_rebuilds']})"
+    print(rebuilt)
 
 
 def git_commit():
@@ -193,10 +207,10 @@ def main(argv=None):
     module_dir = Path(args.module_dir) if args.module_dir else build_profile_module()
     if not (module_dir / "shoal").is_dir():
         sys.exit(f"instructions.py: no shoal package in {module_dir}")
-    parts, seconds = measure(args, module_dir)
+    parts, rebuilds, seconds = measure(args, module_dir)
     res = {"fish": args.fish, "warmup": args.warmup, "steps": args.steps, "git": git_commit(),
            "module_dir": str(module_dir), "date": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-           "seconds": round(seconds, 1), "parts": parts}
+           "seconds": round(seconds, 1), "list_rebuilds": rebuilds, "parts": parts}
     old = json.load(open(args.compare)) if args.compare else None
     report(res, old)
     if old and (old["fish"], old["warmup"], old["steps"]) != (res["fish"], res["warmup"], res["steps"]):
