@@ -6,9 +6,10 @@
 // translation unit has its own copy, and the linker cannot swap an AVX2 copy into the
 // baseline path).
 //
-// Cells are cubes of side 1 / inverse_cell_size, counted from the points' lowest corner
-// `origin`: cell (cx, cy, cz) is stored at cx + dims[0] (cy + dims[1] cz), x fastest, so a row of
-// cells along x is one contiguous run of sorted points. When the points are spread wider than
+// Cells are boxes of side 1 / inverse_cell_size[a] along axis a (cubes, or shorter along x),
+// counted from the points' lowest corner `origin`: cell (cx, cy, cz) is stored at
+// cx + dims[0] (cy + dims[1] cz), x fastest, so a row of cells along x is one contiguous run of
+// sorted points. When the points are spread wider than
 // the cell budget allows, the grid is periodic: coordinates wrap modulo dims, far points share
 // cells with near ones, and the caller's distance test rejects them (time, never correctness).
 // Correctness needs only that the cell coordinate be the same function of a coordinate for
@@ -22,7 +23,7 @@ struct GridView {
   const int* cell_start = nullptr;  // cells + 1 prefix sums: cell c holds sorted [start[c], start[c + 1])
   int dims[3] = {1, 1, 1};
   float origin[3] = {0.0f, 0.0f, 0.0f};  // m, the lowest corner of the points
-  float inverse_cell_size = 1.0f;        // 1/m
+  float inverse_cell_size[3] = {1.0f, 1.0f, 1.0f};  // 1/m, per axis
   int periodic = 0;
 };
 
@@ -60,8 +61,8 @@ static inline int grid_cell_index(const GridView& g, int cx, int cy, int cz) {
 /// each distinct: clamped to a non-periodic grid, at most one full turn of a periodic one.
 /// count is 0 when the interval misses a non-periodic grid.
 static inline void grid_axis_span(const GridView& g, int axis, float lo, float hi, int* out_first, int* out_count) {
-  const int a = grid_cell_coordinate(lo, g.origin[axis], g.inverse_cell_size);
-  const int b = grid_cell_coordinate(hi, g.origin[axis], g.inverse_cell_size);
+  const int a = grid_cell_coordinate(lo, g.origin[axis], g.inverse_cell_size[axis]);
+  const int b = grid_cell_coordinate(hi, g.origin[axis], g.inverse_cell_size[axis]);
   const int n = g.dims[axis];
   if (g.periodic) {
     *out_first = grid_wrap(a, n);

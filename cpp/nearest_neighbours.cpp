@@ -74,7 +74,7 @@ void nearest_neighbour_distances(const double* xyz, int count, double* out) {
   UniformGrid grid;
   grid.build(p.data(), 3, count, cell_side(p, count));
   const GridView g = grid.view();
-  const double side = 1.0 / double(g.inverse_cell_size);
+  const double side = 1.0 / double(g.inverse_cell_size[0]);  // cubes
   // The walk is exact for the float points; the distances are the double ones, which differ
   // from those by a few float epsilons of the largest coordinate at most.
   const double margin = 4.0 * std::numeric_limits<float>::epsilon() * largest;

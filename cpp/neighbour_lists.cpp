@@ -14,6 +14,12 @@ namespace {
 // Room for a block's lists to start with (entries a slot); they grow as needed and keep their
 // storage, so rebuilding allocates nothing once the school has settled.
 constexpr int kInitialEntriesPerSlot = 48;
+// The list rebuild's grid cells: as wide as a typical list's reach across the rows (y and z)
+// and a quarter of that along them (x). A fish's scan then covers nine rows, as with cubes,
+// but each row's run overshoots the reach by a quarter cell at most instead of up to a
+// whole one: at 10,000 fish a rebuild takes 16 - 20 % fewer instructions than with cubes
+// (bench/instructions.py), and an eighth of a cell would save 3 % more.
+constexpr int kGridXDivisions = 4;
 
 }  // namespace
 
@@ -91,7 +97,7 @@ void NeighbourLists::rebuild(const std::vector<Kinematics>& state, const std::ve
   // Grid cells as wide as a typical list's reach, R_max + 2 mean skin: the few fast fish's wider
   // reach spans more cells.
   grid_.build(&state[0].position.x, int(sizeof(Kinematics) / sizeof(float)), n,
-              c.perception_radius * max_length + 2.0f * mean_skin);
+              c.perception_radius * max_length + 2.0f * mean_skin, kGridXDivisions);
   fill_snapshot(grid_.order(), state, traits, &snapshot_);
   slot_skin_.assign(n + kSnapshotPadding, 0.0f);
   for (int s = 0; s < n; ++s) slot_skin_[s] = skin_[grid_.order()[s]];

@@ -21,13 +21,14 @@ GridView UniformGrid::view() const {
     g.dims[a] = dims_[a];
     g.origin[a] = origin_[a];
   }
-  g.inverse_cell_size = inverse_cell_size_;
+  for (int a = 0; a < 3; ++a) g.inverse_cell_size[a] = inverse_cell_size_[a];
   g.periodic = periodic_ ? 1 : 0;
   return g;
 }
 
-void UniformGrid::build(const float* xyz, int stride, int count, float cell_size) {
-  inverse_cell_size_ = 1.0f / cell_size;
+void UniformGrid::build(const float* xyz, int stride, int count, float cell_size, int x_divisions) {
+  inverse_cell_size_[0] = float(x_divisions) / cell_size;
+  inverse_cell_size_[1] = inverse_cell_size_[2] = 1.0f / cell_size;
   const std::int64_t budget = cell_budget(count);
   if (cell_start_.capacity() < std::size_t(budget) + 1) cell_start_.reserve(std::size_t(budget) + 1);
 
@@ -51,7 +52,7 @@ void UniformGrid::build(const float* xyz, int stride, int count, float cell_size
     // coordinate clamps to the low end, its cell index to the grid).
     origin_[a] = count > 0 && lo[a] <= hi[a] ? lo[a] : 0.0f;
     const std::int64_t span =
-        std::max<std::int64_t>(1, std::int64_t(grid_cell_coordinate(hi[a], origin_[a], inverse_cell_size_)) + 1);
+        std::max<std::int64_t>(1, std::int64_t(grid_cell_coordinate(hi[a], origin_[a], inverse_cell_size_[a])) + 1);
     dims_[a] = int(std::min<std::int64_t>(span, budget));
     clamped = clamped || span > budget;
     cells *= double(dims_[a]);
@@ -70,9 +71,9 @@ void UniformGrid::build(const float* xyz, int stride, int count, float cell_size
   const GridView g = view();
   for (int i = 0; i < count; ++i) {
     const float* p = xyz + std::size_t(stride) * i;
-    const int c = grid_cell_index(g, grid_cell_coordinate(p[0], origin_[0], inverse_cell_size_),
-                                  grid_cell_coordinate(p[1], origin_[1], inverse_cell_size_),
-                                  grid_cell_coordinate(p[2], origin_[2], inverse_cell_size_));
+    const int c = grid_cell_index(g, grid_cell_coordinate(p[0], origin_[0], inverse_cell_size_[0]),
+                                  grid_cell_coordinate(p[1], origin_[1], inverse_cell_size_[1]),
+                                  grid_cell_coordinate(p[2], origin_[2], inverse_cell_size_[2]));
     cell_of_point_[i] = c;
     ++cell_start_[c + 1];
   }

@@ -1,6 +1,7 @@
 // Uniform grid over the school, rebuilt every step by a counting sort.
 //
-// Cells are cubes; the grid spans the points' bounding box (grid_view.h for the layout, and
+// Cells are cubes, or shorter along x (so that a row's run overshoots a query's reach by less);
+// the grid spans the points' bounding box (grid_view.h for the layout, and
 // for the periodic fallback when the points are spread too wide for the cell budget). The
 // points are counting-sorted by cell, x fastest, so the cells of a row along x are one
 // contiguous run of the sorted order, and a caller that copies its per-point data into that
@@ -20,9 +21,9 @@ namespace shoal {
 
 class UniformGrid {
  public:
-  /// Sorts `count` points into cubic cells of side `cell_size` (m). Point i's coordinates are
-  /// xyz[stride * i + 0, 1, 2] (m).
-  void build(const float* xyz, int stride, int count, float cell_size);
+  /// Sorts `count` points into cells of side `cell_size` (m) along y and z and cell_size /
+  /// x_divisions along x. Point i's coordinates are xyz[stride * i + 0, 1, 2] (m).
+  void build(const float* xyz, int stride, int count, float cell_size, int x_divisions = 1);
 
   /// Sorted position -> original point index.
   const std::vector<int>& order() const { return order_; }
@@ -41,7 +42,7 @@ class UniformGrid {
   }
 
  private:
-  float inverse_cell_size_ = 1.0f;
+  float inverse_cell_size_[3] = {1.0f, 1.0f, 1.0f};
   int dims_[3] = {1, 1, 1};
   float origin_[3] = {0.0f, 0.0f, 0.0f};
   bool periodic_ = false;
