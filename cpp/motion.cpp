@@ -64,8 +64,8 @@ void MotionBlock::pad(int count) {
   for (float* field : {&position[0][0], &position[1][0], &position[2][0], &heading[0][0], &heading[1][0],
                        &heading[2][0], speed, phase, yaw_rate, turning_round, length, swimming_number,
                        &nearest_offset[0][0], &nearest_offset[1][0], &nearest_offset[2][0], nearest_distance2,
-                       &personal_space[0][0], &personal_space[1][0], &personal_space[2][0], &separation[0][0], &separation[1][0], &separation[2][0],
-                       &heading_sum[0][0],
+                       &personal_space[0][0], &personal_space[1][0], &personal_space[2][0], &separation[0][0],
+                       &separation[1][0], &separation[2][0], &heading_sum[0][0],
                        &heading_sum[1][0], &heading_sum[2][0], &spring_sum[0][0], &spring_sum[1][0],
                        &spring_sum[2][0], visible, sensed, centring_slack, escape_budget, noise_u1, noise_u2}) {
     for (int lane = count; lane < end; ++lane) field[lane] = field[0];

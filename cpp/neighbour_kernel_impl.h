@@ -264,7 +264,7 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
     const M8 valid = lanes_below(n - p);
     const int* j = b.j + p;
     F8 rec[kRecordFloats];
-    gather_records(data.record, j, rec);
+    gather_records(reinterpret_cast<const char*>(data.record), j, rec);
     // r and d2 again, the same operations as in stage A: the same bits.
     const F8 dx = rec[kRecordX] - px, dy = rec[kRecordY] - py, dz = rec[kRecordZ] - pz;
     const F8 d2 = (dx * dx + dy * dy) + dz * dz;
@@ -435,7 +435,7 @@ inline void sense_from_list(const NeighbourData& data, const Self& f, Scratch& b
     // Lanes past the list read the next entries of its block (or the block's padding): real
     // slots, masked off.
     F8 q[3];
-    gather_positions(data.record, list + k0, q);
+    gather_positions(reinterpret_cast<const char*>(data.record), list + k0, q);
     const int mask = within_range(q[0] - px, q[1] - py, q[2] - pz, radius2, size - k0);
     pack_store_ints(b.j + n, list + k0, pack_permutation(mask));
     n += __builtin_popcount(mask);
@@ -524,7 +524,7 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, Neighb
       j = other < j ? other : j;
     }
     o.nearest_distance2 = nearest_d2;
-    const float* nearest = record_at(data.record, j);  // in cache since stage B
+    const float* nearest = record_at(reinterpret_cast<const char*>(data.record), j);  // in cache since stage B
     for (int a = 0; a < 3; ++a) o.nearest_offset[a] = any ? nearest[kRecordX + a] - f.p[a] : 0.0f;
     o.visible = sums.visible;
   }

@@ -80,14 +80,14 @@ inline M8 lanes_below(int k) {  // lane l is set when l < k
   const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   return {_mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(k), iota))};
 }
-// Record l starts offset[l] bytes past `records` (8 floats a record: 32 bytes a slot), so each
-// load's address is one register plus another, with no index arithmetic.
-inline const float* record_at(const float* records, int offset) {
-  return reinterpret_cast<const float*>(reinterpret_cast<const char*>(records) + offset);
+// Record l of the gathers below starts offset[l] bytes past `records` (8 floats a record), so
+// each load's address is one register plus another, with no index arithmetic.
+inline const float* record_at(const char* records, int offset) {
+  return reinterpret_cast<const float*>(records + offset);
 }
 // The first three floats (the position) of eight 8-float records as three packs: half-record
 // loads and a 4 x 4 transpose in each 128-bit half.
-inline void gather_positions(const float* records, const int* offset, F8 out[3]) {
+inline void gather_positions(const char* records, const int* offset, F8 out[3]) {
   __m256 a[4];
   for (int l = 0; l < 4; ++l) {
     a[l] = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(record_at(records, offset[l]))),
@@ -102,7 +102,7 @@ inline void gather_positions(const float* records, const int* offset, F8 out[3])
 
 // Eight 8-float records as eight packs: out[f] lane l is field f of record l. Eight loads and
 // an 8 x 8 transpose, in place of eight gathers.
-inline void gather_records(const float* records, const int* offset, F8 out[8]) {
+inline void gather_records(const char* records, const int* offset, F8 out[8]) {
   __m256 r[8];
   for (int l = 0; l < 8; ++l) r[l] = _mm256_loadu_ps(record_at(records, offset[l]));
   // Pairs of records interleaved, then fours, within each 128-bit half...

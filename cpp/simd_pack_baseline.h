@@ -95,13 +95,13 @@ inline M8 lanes_below(int k) {  // lane l is set when l < k
   return {_mm_castsi128_ps(_mm_cmpgt_epi32(n, _mm_setr_epi32(0, 1, 2, 3))),
           _mm_castsi128_ps(_mm_cmpgt_epi32(n, _mm_setr_epi32(4, 5, 6, 7)))};
 }
-// Record l starts offset[l] bytes past `records`, as in simd_pack_avx2.h.
-inline const float* record_at(const float* records, int offset) {
-  return reinterpret_cast<const float*>(reinterpret_cast<const char*>(records) + offset);
+// Record l of the gathers below starts offset[l] bytes past `records`, as in simd_pack_avx2.h.
+inline const float* record_at(const char* records, int offset) {
+  return reinterpret_cast<const float*>(records + offset);
 }
 // The first three floats (the position) of eight 8-float records as three packs: half-record
 // loads and a 4 x 4 transpose for each four lanes.
-inline void gather_positions(const float* records, const int* offset, F8 out[3]) {
+inline void gather_positions(const char* records, const int* offset, F8 out[3]) {
   for (int lanes = 0; lanes < 2; ++lanes) {
     __m128 a = _mm_loadu_ps(record_at(records, offset[4 * lanes + 0]));
     __m128 b = _mm_loadu_ps(record_at(records, offset[4 * lanes + 1]));
@@ -116,7 +116,7 @@ inline void gather_positions(const float* records, const int* offset, F8 out[3])
 
 // Eight 8-float records as eight packs: out[f] lane l is field f of record l. Each record's
 // two halves loaded whole, then four 4 x 4 transposes.
-inline void gather_records(const float* records, const int* offset, F8 out[8]) {
+inline void gather_records(const char* records, const int* offset, F8 out[8]) {
   for (int half = 0; half < 2; ++half) {      // fields 0-3, then 4-7
     for (int lanes = 0; lanes < 2; ++lanes) {  // records 0-3, then 4-7
       __m128 a = _mm_loadu_ps(record_at(records, offset[4 * lanes + 0]) + 4 * half);
