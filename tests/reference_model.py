@@ -101,16 +101,29 @@ def axis_gaps(r, heading, lengths):
     return (p2 + t[:, :, None] * d2) - (p1 + s[:, :, None] * d1), 0.3 - s
 
 
-def steering_requests(x, heading, speed, lengths, p):
-    """Every fish's four requests (collision, boundary, alignment, schooling), m/s^2."""
-    n = len(x)
-    r = x[None, :, :] - x[:, None, :]  # r[i, j] = x_j - x_i
+def pair_geometry(x, heading, lengths, p):
+    """What every pair's terms start from: r[i, j] = x_j - x_i, d^2, d, r_hat, who senses whom
+    (within the perception radius, none at distance zero), and the gap between the body axes
+    now (snout 0.3 l ahead, tail 0.7 l behind) with how far ahead on fish i's axis it is, its
+    length, and the unit vector away from fish j (along r_hat where the axes touch)."""
+    r = x[None, :, :] - x[:, None, :]
     d2 = (r**2).sum(axis=2)
     radius = p.perception_radius * lengths
     sensed = (d2 <= (radius**2)[:, None]) & (d2 > 0)
     np.fill_diagonal(sensed, False)
     d = np.sqrt(d2)
     r_hat = np.divide(r, d[:, :, None], out=np.zeros_like(r), where=d[:, :, None] > 0)
+    gap, ahead = axis_gaps(r, heading, lengths)
+    g_now = np.linalg.norm(gap, axis=2)
+    personal_radius = p.collision_distance * lengths[:, None]
+    away = np.where((g_now > 1e-6 * personal_radius)[:, :, None], gap / np.where(g_now > 0, g_now, 1)[:, :, None], r_hat)
+    return r, d2, d, r_hat, sensed, ahead, g_now, away
+
+
+def steering_requests(x, heading, speed, lengths, p):
+    """Every fish's four requests (collision, boundary, alignment, schooling), m/s^2."""
+    n = len(x)
+    r, d2, d, r_hat, sensed, ahead, g_now, away = pair_geometry(x, heading, lengths, p)
 
     optimal = p.optimal_distance * lengths
     # Nearest neighbour in every direction, and the seed's pair force f(r) = (|r| - D) r_hat.
@@ -122,18 +135,14 @@ def steering_requests(x, heading, speed, lengths, p):
     spring = np.where(has[:, None], p.spacing * ((d_near - optimal) / np.where(has, d_near, 1))[:, None] * r_near, 0.0)
     repels = has & (d_near < optimal)
 
-    # Personal space, measured between the body axes (snout 0.3 l ahead, tail 0.7 l behind).
-    gap, ahead = axis_gaps(r, heading, lengths)
-    # Depth from the smaller gap, now or 0.25 s on at the current velocities; direction and
-    # place of the push from the gap now.
+    # Personal space, measured between the body axes. Depth from the smaller gap, now or 0.25 s
+    # on at the current velocities; direction and place of the push from the gap now.
     velocity = speed[:, None] * heading
     closing = 0.25 * (velocity[None, :, :] - velocity[:, None, :])
     gap_later, _ = axis_gaps(r + closing, heading, lengths)
-    g_now = np.linalg.norm(gap, axis=2)
     g = np.minimum(g_now, np.linalg.norm(gap_later, axis=2))
     personal_radius = p.collision_distance * lengths[:, None]
     depth = np.where(sensed & (g < personal_radius), 1 - g / personal_radius, 0.0)
-    away = np.where((g_now > 1e-6 * personal_radius)[:, :, None], gap / np.where(g_now > 0, g_now, 1)[:, :, None], r_hat)
     push = -away * depth[:, :, None]
     # The push across the body fades out as the contact moves behind the reference point.
     along_push = (push * heading[:, None, :]).sum(axis=2, keepdims=True) * heading[:, None, :]
@@ -174,17 +183,7 @@ def steering_requests(x, heading, speed, lengths, p):
 def separation(x, heading, lengths, p):
     """Each fish's move out of bodies closer than the least clearance now (m): half the shortfall
     of each such pair, straight away from the other fish (cpp/neighbour_kernel_impl.h)."""
-    r = x[None, :, :] - x[:, None, :]
-    d2 = (r**2).sum(axis=2)
-    radius = p.perception_radius * lengths
-    sensed = (d2 <= (radius**2)[:, None]) & (d2 > 0)
-    np.fill_diagonal(sensed, False)
-    gap, _ = axis_gaps(r, heading, lengths)
-    g_now = np.linalg.norm(gap, axis=2)
-    d = np.sqrt(d2)
-    r_hat = np.divide(r, d[:, :, None], out=np.zeros_like(r), where=d[:, :, None] > 0)
-    personal_radius = p.collision_distance * lengths[:, None]
-    away = np.where((g_now > 1e-6 * personal_radius)[:, :, None], gap / np.where(g_now > 0, g_now, 1)[:, :, None], r_hat)
+    *_, sensed, _, g_now, away = pair_geometry(x, heading, lengths, p)
     clearance = np.minimum(MIN_AXIS_CLEARANCE * lengths, p.collision_distance * lengths)[:, None]
     shortfall = np.where(sensed & (g_now < clearance), 0.5 * (clearance - g_now), 0.0)
     return -(away * shortfall[:, :, None]).sum(axis=1)
