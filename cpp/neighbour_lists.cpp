@@ -66,9 +66,14 @@ void NeighbourLists::adopt_slot_order() {
 }
 
 bool NeighbourLists::moved_beyond_skin(const std::vector<Kinematics>& state) const {
+  // The school's mean move since the rebuild, summed in double in the order the fish are
+  // stored: the same whatever the thread count.
+  glm::dvec3 sum(0.0);
+  for (std::size_t i = 0; i < state.size(); ++i) sum += glm::dvec3(state[i].position - built_at_[i]);
+  const glm::vec3 drift = state.empty() ? glm::vec3(0.0f) : glm::vec3(sum / double(state.size()));
   bool beyond = false;
   for (std::size_t i = 0; i < state.size(); ++i) {
-    const glm::vec3 moved = state[i].position - built_at_[i];
+    const glm::vec3 moved = (state[i].position - built_at_[i]) - drift;
     // The skin less a thousandth of it: far more than the rounding of the distance tests.
     const float limit = 0.999f * skin_[i];
     beyond |= !(glm::dot(moved, moved) <= limit * limit);  // NaN rebuilds too
@@ -80,9 +85,12 @@ float NeighbourLists::set_skins(const std::vector<Kinematics>& state) {
   const int n = int(state.size());
   skin_.resize(n);
   max_skin_ = 0.0f;
+  glm::dvec3 velocity_sum(0.0);
+  for (int i = 0; i < n; ++i) velocity_sum += glm::dvec3(state[i].speed * state[i].heading);
+  const glm::vec3 mean_velocity = n > 0 ? glm::vec3(velocity_sum / double(n)) : glm::vec3(0.0f);
   double sum = 0.0;
   for (int i = 0; i < n; ++i) {
-    const float s = rule_.base + rule_.time * state[i].speed;
+    const float s = rule_.base + rule_.time * glm::length(state[i].speed * state[i].heading - mean_velocity);
     skin_[i] = s >= rule_.base ? std::min(s, rule_.most) : rule_.base;  // NaN: the base
     max_skin_ = std::max(max_skin_, skin_[i]);
     sum += skin_[i];

@@ -2,18 +2,23 @@
 // substeps instead of every substep.
 //
 // Verlet (1967), as molecular dynamics codes do it, with a skin of each fish's own: fish i's list
-// holds every fish j within its perception radius R_i plus s_i + s_j at the rebuild. While every
-// fish has moved less than its own skin since, two fish within perception range now were within
-// R_i + s_i + s_j then (d_then <= d_now + |moved_i| + |moved_j|), so the list holds them: the
-// kernel's distance test over the list finds exactly the fish a scan of the grid would, and only
-// the list is read. A fish's skin is a fixed margin plus the distance it covers at its speed in
-// a set time, so fast fish get wide skins instead of every fish getting the fastest one's: a
-// school whose fastest fish swims three to five times its mean speed is rebuilt at the pace of
-// its typical fish. When some fish has moved further than its skin the grid is rebuilt (counting
-// sort, the fish data reordered into cell order) and the lists with it. Between rebuilds the fish
-// keep their slots, and the snapshot is refreshed in that order. The school stores its fish in
-// slot order too, renumbering them after each rebuild (adopt_slot_order), so the order is the
-// identity between rebuilds and every per-fish array is read in turn.
+// holds every fish j within its perception radius R_i plus s_i + s_j at the rebuild. What a list
+// needs is that pair distances have changed by less than s_i + s_j, and a distance changes by
+// the two fish's moves relative to each other, not by where the school as a whole has gone:
+// with m_i fish i's move since the rebuild and c any one vector for all fish,
+// d_then <= d_now + |m_i - m_j| <= d_now + |m_i - c| + |m_j - c|. So the test is each fish's move
+// less c, the school's mean move: while every |m_i - c| is under s_i, two fish within perception
+// range now were within R_i + s_i + s_j then, the list holds them, and the kernel's distance test
+// over the list finds exactly the fish a scan of the grid would. A school swims together, so a
+// fish's move less the school's is a fraction of its move (at 10,000 fish the median is a
+// quarter), and the skin is a fixed margin plus the distance its velocity less the school's mean
+// velocity covers in a set time: stragglers and fish breaking away get wide skins, the fish
+// swimming with the school narrow ones. When some fish has gone further than its skin the grid
+// is rebuilt (counting sort, the fish data reordered into cell order) and the lists with it.
+// Between rebuilds the fish keep their slots, and the snapshot is refreshed in that order. The
+// school stores its fish in slot order too, renumbering them after each rebuild
+// (adopt_slot_order), so the order is the identity between rebuilds and every per-fish array is
+// read in turn.
 //
 // Determinism: the rebuild test is over all fish, and a list depends on the state at its rebuild
 // alone, so results do not depend on the thread count; only the order of a fish's neighbours in
@@ -37,7 +42,8 @@ namespace shoal {
 void fill_snapshot(const std::vector<int>& order, const std::vector<Kinematics>& state,
                    const std::vector<FishTraits>& traits, Snapshot* snapshot);
 
-/// How wide each fish's skin is: base + time x its speed at the rebuild, at most `most`.
+/// How wide each fish's skin is: base + time x |its velocity - the school's mean velocity| at
+/// the rebuild, at most `most`.
 struct SkinRule {
   float base = 0.0f;  // m
   float time = 0.0f;  // s
@@ -49,7 +55,7 @@ class NeighbourLists {
  public:
   /// Makes the lists valid for the fish's positions now: rebuilds the grid and the lists if
   /// they were never built, were invalidated, the rule changed, or some fish has moved more
-  /// than its skin since; otherwise refreshes the snapshot. `skin` sets each fish's margin past
+  /// than its skin since, less the school's mean move; otherwise refreshes the snapshot. `skin` sets each fish's margin past
   /// its perception radius (c.perception_radius times its length). Returns true if it rebuilt.
   bool update(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits, float max_length,
               const SkinRule& skin, const Coefficients& c, ThreadPool& pool);

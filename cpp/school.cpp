@@ -19,13 +19,15 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kMaxStep = 60.0;  // s, longest single call to step()
 // Each fish's neighbour-list skin past its perception radius (neighbour_lists.h): a margin in
-// lengths of the longest fish plus the distance it swims at its speed in kListSkinTime. Wider
-// lists are longer to read every substep; narrower ones are rebuilt more often. A default school
-// rebuilds every 6 substeps at 10,000 fish and every 6 - 7 at 100,000 (every 4 and 3 with one
-// skin of 0.3 L for all, set by the fastest fish); base 0.03 - 0.08 L and time 0.04 - 0.06 s
-// were all within 3 % of each other.
+// lengths of the longest fish plus the distance its velocity less the school's mean velocity
+// covers in kListSkinTime. Wider lists are longer to read every substep; narrower ones are
+// rebuilt more often. Counted at 10,000 fish over 300 substeps (as bench/instructions.py
+// counts): a rebuild every 8 substeps and 2594 instructions a fish-step, against every 5 and
+// 2745 with skins set by each fish's speed alone (base 0.05 L, time 0.05 s) and the test on its
+// whole move. Over 120 substeps base 0.05 - 0.07 L and time 0.08 - 0.15 s were within 1 % of
+// each other.
 constexpr float kListSkinBase = 0.05f;  // L
-constexpr float kListSkinTime = 0.05f;  // s
+constexpr float kListSkinTime = 0.1f;   // s
 
 // Random streams: each fish has its own, one per purpose, so that no draw depends on another.
 std::uint64_t spawn_stream(int fish) { return 8ULL * std::uint64_t(fish); }

@@ -86,3 +86,32 @@ def test_each_step_senses_exactly_the_fish_brute_force_finds(predator):
     assert want.mean() > 10  # a real school, not scattered fish
     # The lists were reused, and rebuilt too.
     assert 1 < school.neighbour_list_rebuilds - rebuilds < school.substeps - substeps
+
+
+@pytest.mark.parametrize("motion", ["crossing", "drifting"])
+def test_lists_follow_relative_moves_not_the_school_s(motion):
+    # The rebuild test is on each fish's move less the school's mean move (neighbour_lists.h).
+    # Two halves of a school sent through each other head-on move little on average but fast
+    # relative to each other; a whole school sent off at eight times cruising speed moves far
+    # with hardly any relative move. Either way each fish senses exactly what brute force finds,
+    # substep after substep.
+    school = shoal.School(shoal.SchoolParams(count=1500, seed=7))
+    school.advance(12, 24.0)
+    positions, velocities = school.positions, school.velocities
+    speed = np.float32(8.0 * school.params.cruise_speed * school.params.body_length)
+    if motion == "crossing":
+        ahead = positions[:, 0] > np.median(positions[:, 0])
+        velocities = np.zeros_like(velocities)
+        velocities[:, 0] = np.where(ahead, -speed, speed)  # each half toward the other
+    else:
+        velocities = np.tile(np.array([0.0, speed, 0.0], np.float32), (school.count, 1))
+    school.set_state(positions, velocities)
+    lengths = school.body_lengths
+    rebuilds = school.neighbour_list_rebuilds
+    for _ in range(30):
+        start = school.positions
+        school.step(0.01)
+        want = sensed_by_brute_force(start, lengths, school.params.perception_radius)
+        np.testing.assert_array_equal(school.sensed_neighbours, want)
+    assert want.mean() > 10
+    assert school.neighbour_list_rebuilds - rebuilds > 1  # the lists were rebuilt, more than the once set_state asks
