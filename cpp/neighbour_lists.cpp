@@ -45,10 +45,14 @@ void fill_snapshot(const std::vector<int>& order, const std::vector<Kinematics>&
 }
 
 bool NeighbourLists::update(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits,
-                            float max_length, const SkinRule& skin, const Coefficients& c, ThreadPool& pool) {
-  if (!valid_ || skin != rule_ || int(built_at_.size()) != int(state.size()) || moved_beyond_skin(state)) {
+                            float max_length, const SkinRule& skin, const Coefficients& c,
+                            const glm::dvec3& mean_position, ThreadPool& pool) {
+  // The school's mean move since the rebuild: the mean position now less the mean then.
+  const glm::vec3 drift(mean_position - built_mean_);
+  if (!valid_ || skin != rule_ || int(built_at_.size()) != int(state.size()) || moved_beyond_skin(state, drift)) {
     rule_ = skin;
     rebuild(state, traits, max_length, c, pool);
+    built_mean_ = mean_position;
     return true;
   }
   fill_snapshot(grid_.order(), state, traits, &snapshot_);
@@ -65,12 +69,7 @@ void NeighbourLists::adopt_slot_order() {
   grid_.adopt_sorted_order();
 }
 
-bool NeighbourLists::moved_beyond_skin(const std::vector<Kinematics>& state) const {
-  // The school's mean move since the rebuild, summed in double in the order the fish are
-  // stored: the same whatever the thread count.
-  glm::dvec3 sum(0.0);
-  for (std::size_t i = 0; i < state.size(); ++i) sum += glm::dvec3(state[i].position - built_at_[i]);
-  const glm::vec3 drift = state.empty() ? glm::vec3(0.0f) : glm::vec3(sum / double(state.size()));
+bool NeighbourLists::moved_beyond_skin(const std::vector<Kinematics>& state, const glm::vec3& drift) const {
   bool beyond = false;
   for (std::size_t i = 0; i < state.size(); ++i) {
     const glm::vec3 moved = (state[i].position - built_at_[i]) - drift;

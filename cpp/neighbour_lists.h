@@ -57,8 +57,9 @@ class NeighbourLists {
   /// they were never built, were invalidated, the rule changed, or some fish has moved more
   /// than its skin since, less the school's mean move; otherwise refreshes the snapshot. `skin` sets each fish's margin past
   /// its perception radius (c.perception_radius times its length). Returns true if it rebuilt.
+  /// `mean_position` (m) is the mean of the fish's positions now, which the school has summed.
   bool update(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits, float max_length,
-              const SkinRule& skin, const Coefficients& c, ThreadPool& pool);
+              const SkinRule& skin, const Coefficients& c, const glm::dvec3& mean_position, ThreadPool& pool);
   /// After a rebuild, the caller has put its fish in slot order (fish s is the one in slot s):
   /// order() becomes the identity, and the lists go on with the fish so numbered.
   void adopt_slot_order();
@@ -76,7 +77,9 @@ class NeighbourLists {
   std::int64_t entries() const;
 
  private:
-  bool moved_beyond_skin(const std::vector<Kinematics>& state) const;
+  /// Whether some fish's move since the rebuild, less `drift` (m, the same for all), is longer
+  /// than its skin.
+  bool moved_beyond_skin(const std::vector<Kinematics>& state, const glm::vec3& drift) const;
   void rebuild(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits, float max_length,
                const Coefficients& c, ThreadPool& pool);
   /// Each fish's skin by the rule, and the widest; returns the mean (m).
@@ -89,6 +92,7 @@ class NeighbourLists {
   std::vector<const int*> block_data_;
   std::vector<int> begin_, size_;        // per slot
   std::vector<glm::vec3> built_at_;     // per fish, m: its position at the last rebuild
+  glm::dvec3 built_mean_{0.0};          // m, the mean of those
   std::vector<float> skin_;             // per fish, m: its skin at the last rebuild
   std::vector<float> slot_skin_;        // the same in slot order, padded for the kernel
   float max_skin_ = 0.0f;               // m

@@ -173,13 +173,17 @@ void School::build_probe(float cell_size) const {
   fill_snapshot(probe_grid_.order(), state_, traits_, &probe_snapshot_);
 }
 
-SchoolExtent School::extent() const {
+glm::dvec3 School::mean_position() const {
   // Summed in double, in the order the fish are stored (set by the list rebuilds, never by the
   // threads): the same centre whatever the thread count.
   glm::dvec3 sum(0.0);
   for (const Kinematics& k : state_) sum += glm::dvec3(k.position);
+  return sum / double(count());
+}
+
+SchoolExtent School::extent(const glm::dvec3& mean_position) const {
   SchoolExtent e;
-  e.centre = glm::vec3(sum / double(count()));
+  e.centre = glm::vec3(mean_position);
   // The radius of a ball holding N fish, each in a cube of side the optimal distance.
   // The centring force is slack within centring_slack of it.
   e.radius = float(params_.centring_slack * params_.optimal_distance * mean_length_ * std::cbrt(3.0 * count() / (4.0 * kPi)));
@@ -313,14 +317,17 @@ void School::substep(float dt) {
   }
   threat_ = next_threat(threat_, sensed, dt, calm_);
   c_ = under_threat(calm_, threat_);
+  // One sum of the positions for both: the lists' test takes the school's mean move out, and
+  // the centring force pulls toward the centre (renumbering the fish moves none of them).
+  const glm::dvec3 mean = mean_position();
   if (lists_.update(state_, traits_, max_length_,
                     SkinRule{kListSkinBase * max_length_, kListSkinTime, c_.perception_radius * max_length_}, c_,
-                    *pool_)) {
+                    mean, *pool_)) {
     renumber(lists_.order());
     lists_.adopt_slot_order();
   }
   senses_.resize(count());
-  const SchoolExtent school = extent();
+  const SchoolExtent school = extent(mean);
   glm::vec3 target;
   surroundings_.goal_direction = goal_heading(school.centre, &surroundings_.goal_reach, &target);
   const bool seeking = surroundings_.goal_direction != glm::vec3(0.0f);
@@ -500,7 +507,7 @@ SteeringBreakdown School::steering() const {
   build_probe(c_.perception_radius * max_length_);
   std::vector<NeighbourSums> senses(count());
   sense_neighbours(probe_snapshot_, probe_grid_, c_, 0, count(), senses.data());
-  const SchoolExtent school = extent();
+  const SchoolExtent school = extent(mean_position());
   Surroundings around = surroundings_;
   glm::vec3 target;
   around.goal_direction = goal_heading(school.centre, &around.goal_reach, &target);

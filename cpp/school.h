@@ -123,7 +123,9 @@ class School {
   void renumber(const std::vector<int>& order);
   // A fresh grid and snapshot of the positions now, for queries from outside the step.
   void build_probe(float cell_size) const;
-  SchoolExtent extent() const;
+  // The mean of the fish's positions (m), and the school's centre and size from it.
+  glm::dvec3 mean_position() const;
+  SchoolExtent extent(const glm::dvec3& mean_position) const;
   // The goal's direction from the school's centre, and how far ahead fish look along it (m).
   glm::vec3 goal_heading(const glm::vec3& centre, float* reach_m, glm::vec3* target_m) const;
   // The navigation field for a goal at `target` (m) from a school centred at `centre` (m): laid
