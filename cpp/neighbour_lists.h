@@ -55,9 +55,10 @@ class NeighbourLists {
  public:
   /// Makes the lists valid for the fish's positions now: rebuilds the grid and the lists if
   /// they were never built, were invalidated, the rule changed, or some fish has moved more
-  /// than its skin since, less the school's mean move; otherwise refreshes the snapshot. `skin` sets each fish's margin past
-  /// its perception radius (c.perception_radius times its length). Returns true if it rebuilt.
-  /// `mean_position` (m) is the mean of the fish's positions now, which the school has summed.
+  /// than its skin since, less the school's mean move; otherwise refreshes the snapshot.
+  /// `skin` sets each fish's margin past its perception radius (c.perception_radius times its
+  /// length); `mean_position` (m) is the mean of the fish's positions now, which the school has
+  /// summed. Returns true if it rebuilt.
   bool update(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits, float max_length,
               const SkinRule& skin, const Coefficients& c, const glm::dvec3& mean_position, ThreadPool& pool);
   /// After a rebuild, the caller has put its fish in slot order (fish s is the one in slot s):
