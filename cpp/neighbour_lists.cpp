@@ -3,6 +3,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 
 #include "simd_path.h"
@@ -87,9 +88,26 @@ float NeighbourLists::set_skins(const std::vector<Kinematics>& state) {
   glm::dvec3 velocity_sum(0.0);
   for (int i = 0; i < n; ++i) velocity_sum += glm::dvec3(state[i].speed * state[i].heading);
   const glm::vec3 mean_velocity = n > 0 ? glm::vec3(velocity_sum / double(n)) : glm::vec3(0.0f);
+  double spread2 = 0.0;  // m^2/s^2
+  for (int i = 0; i < n; ++i) {
+    const glm::vec3 d = state[i].speed * state[i].heading - mean_velocity;
+    spread2 += double(glm::dot(d, d));
+  }
+  // The best skin s balances reading longer lists against rebuilding more often. Per substep
+  // the lists cost about a N0 (1 + 6 s / R) (entries grow with the shell, s << R) and the
+  // rebuilds b v / s (v: how fast the distances change, so a rebuild every s / v); the sum is
+  // least at s = sqrt(b v R / (6 a N0)), which grows as the square root of v. So the time a
+  // fish's velocity difference is taken over goes as one over the square root of the school's
+  // (root mean square; floored at a quarter of the typical, where the lists would last long
+  // anyway): a disordered school, whose differences are about its speed, gets narrower skins
+  // than a fixed time would give it. Counted at 10,000 fish: a school spawned with random
+  // headings 2718 -> 2598 instructions a fish-step (2639 with the skins of speed alone), the
+  // default (polarized) school unchanged.
+  const double spread = n > 0 ? std::sqrt(spread2 / n) : 0.0;
+  const float time = float(rule_.time * std::sqrt(rule_.typical / std::max(spread, 0.25 * rule_.typical)));
   double sum = 0.0;
   for (int i = 0; i < n; ++i) {
-    const float s = rule_.base + rule_.time * glm::length(state[i].speed * state[i].heading - mean_velocity);
+    const float s = rule_.base + time * glm::length(state[i].speed * state[i].heading - mean_velocity);
     skin_[i] = s >= rule_.base ? std::min(s, rule_.most) : rule_.base;  // NaN: the base
     max_skin_ = std::max(max_skin_, skin_[i]);
     sum += skin_[i];

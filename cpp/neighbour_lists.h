@@ -42,13 +42,17 @@ namespace shoal {
 void fill_snapshot(const std::vector<int>& order, const std::vector<Kinematics>& state,
                    const std::vector<FishTraits>& traits, Snapshot* snapshot);
 
-/// How wide each fish's skin is: base + time x |its velocity - the school's mean velocity| at
-/// the rebuild, at most `most`.
+/// How wide each fish's skin is: base + t x |its velocity - the school's mean velocity| at the
+/// rebuild, at most `most`, where t is `time` when the root mean square of those velocity
+/// differences is `typical` and goes as one over its square root (neighbour_lists.cpp).
 struct SkinRule {
-  float base = 0.0f;  // m
-  float time = 0.0f;  // s
-  float most = 0.0f;  // m
-  bool operator!=(const SkinRule& o) const { return base != o.base || time != o.time || most != o.most; }
+  float base = 0.0f;     // m
+  float time = 0.0f;     // s
+  float typical = 1.0f;  // m/s
+  float most = 0.0f;     // m
+  bool operator!=(const SkinRule& o) const {
+    return base != o.base || time != o.time || typical != o.typical || most != o.most;
+  }
 };
 
 class NeighbourLists {

@@ -20,14 +20,17 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kMaxStep = 60.0;  // s, longest single call to step()
 // Each fish's neighbour-list skin past its perception radius (neighbour_lists.h): a margin in
 // lengths of the longest fish plus the distance its velocity less the school's mean velocity
-// covers in kListSkinTime. Wider lists are longer to read every substep; narrower ones are
+// covers in kListSkinTime, in a school whose velocity differences have a root mean square of
+// kListSkinTypical (the time goes as one over the square root of it: neighbour_lists.cpp
+// derives why). Wider lists are longer to read every substep; narrower ones are
 // rebuilt more often. Counted at 10,000 fish over 300 substeps (as bench/instructions.py
 // counts): a rebuild every 8 substeps and 2594 instructions a fish-step, against every 5 and
 // 2745 with skins set by each fish's speed alone (base 0.05 L, time 0.05 s) and the test on its
 // whole move. Over 120 substeps base 0.05 - 0.07 L and time 0.08 - 0.15 s were within 1 % of
 // each other.
-constexpr float kListSkinBase = 0.05f;  // L
-constexpr float kListSkinTime = 0.1f;   // s
+constexpr float kListSkinBase = 0.05f;    // L
+constexpr float kListSkinTime = 0.1f;     // s
+constexpr float kListSkinTypical = 0.8f;  // L/s, a default school's rms velocity difference
 
 // Random streams: each fish has its own, one per purpose, so that no draw depends on another.
 std::uint64_t spawn_stream(int fish) { return 8ULL * std::uint64_t(fish); }
@@ -321,7 +324,8 @@ void School::substep(float dt) {
   // the centring force pulls toward the centre (renumbering the fish moves none of them).
   const glm::dvec3 mean = mean_position();
   if (lists_.update(state_, traits_, max_length_,
-                    SkinRule{kListSkinBase * max_length_, kListSkinTime, c_.perception_radius * max_length_}, c_,
+                    SkinRule{kListSkinBase * max_length_, kListSkinTime, kListSkinTypical * mean_length_,
+                             c_.perception_radius * max_length_}, c_,
                     mean, *pool_)) {
     renumber(lists_.order());
     lists_.adopt_slot_order();

@@ -63,7 +63,7 @@ void* realloc(void* p, size_t n) {
 """
 
 # Runs in the preloaded Python: warms each scene up (the first steps size the buffers), then
-# counts the allocations over 120 steps and over the same loop doing nothing.
+# counts the allocations over 200 steps and over the same loop doing nothing.
 PROBE = textwrap.dedent(r"""
     import ctypes, json, sys
     import numpy as np
@@ -86,7 +86,7 @@ PROBE = textwrap.dedent(r"""
                             np.array([0.1], np.float32))
         return s
 
-    def loop(fn, k=120):
+    def loop(fn, k=200):
         before = count()
         for _ in range(k):
             fn(0.01)
@@ -136,9 +136,9 @@ def counts(tmp_path_factory):
 
 
 def test_the_shim_counts(counts):
-    # The counter sees allocations (120 large numpy arrays, one malloc each at least), and the
+    # The counter sees allocations (200 large numpy arrays, one malloc each at least), and the
     # Python loop round the steps makes none of its own.
-    assert counts["allocating"] >= 120, counts
+    assert counts["allocating"] >= 200, counts
     assert all(run["idle"] == 0 for run in counts["runs"]), counts
 
 
