@@ -88,10 +88,12 @@ float NeighbourLists::set_skins(const std::vector<Kinematics>& state) {
   glm::dvec3 velocity_sum(0.0);
   for (int i = 0; i < n; ++i) velocity_sum += glm::dvec3(state[i].speed * state[i].heading);
   const glm::vec3 mean_velocity = n > 0 ? glm::vec3(velocity_sum / double(n)) : glm::vec3(0.0f);
+  // Each fish's velocity difference, held in skin_ until the time it is taken over is known.
   double spread2 = 0.0;  // m^2/s^2
   for (int i = 0; i < n; ++i) {
     const glm::vec3 d = state[i].speed * state[i].heading - mean_velocity;
     spread2 += double(glm::dot(d, d));
+    skin_[i] = glm::length(d);
   }
   // The best skin s balances reading longer lists against rebuilding more often. Per substep
   // the lists cost about a N0 (1 + 6 s / R) (entries grow with the shell, s << R) and the
@@ -107,7 +109,7 @@ float NeighbourLists::set_skins(const std::vector<Kinematics>& state) {
   const float time = float(rule_.time * std::sqrt(rule_.typical / std::max(spread, 0.25 * rule_.typical)));
   double sum = 0.0;
   for (int i = 0; i < n; ++i) {
-    const float s = rule_.base + time * glm::length(state[i].speed * state[i].heading - mean_velocity);
+    const float s = rule_.base + time * skin_[i];
     skin_[i] = s >= rule_.base ? std::min(s, rule_.most) : rule_.base;  // NaN: the base
     max_skin_ = std::max(max_skin_, skin_[i]);
     sum += skin_[i];
