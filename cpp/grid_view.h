@@ -9,9 +9,9 @@
 // Cells are boxes of side 1 / inverse_cell_size[a] along axis a (cubes, or shorter along x),
 // counted from the points' lowest corner `origin`: cell (cx, cy, cz) is stored at
 // cx + dims[0] (cy + dims[1] cz), x fastest, so a row of cells along x is one contiguous run of
-// sorted points. When the points are spread wider than
-// the cell budget allows, the grid is periodic: coordinates wrap modulo dims, far points share
-// cells with near ones, and the caller's distance test rejects them (time, never correctness).
+// sorted points. When the points are spread wider than the cell budget allows, the grid is
+// periodic: coordinates wrap modulo dims, far points share cells with near ones, and the
+// caller's distance test rejects them (time, never correctness).
 // Correctness needs only that the cell coordinate be the same function of a coordinate for
 // building and for querying, and monotone in it.
 #pragma once

@@ -19,15 +19,14 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kMaxStep = 60.0;  // s, longest single call to step()
 // Each fish's neighbour-list skin past its perception radius (neighbour_lists.h): a margin in
-// lengths of the longest fish plus the distance its velocity less the school's mean velocity
-// covers in kListSkinTime, in a school whose velocity differences have a root mean square of
-// kListSkinTypical (the time goes as one over the square root of it: neighbour_lists.cpp
-// derives why). Wider lists are longer to read every substep; narrower ones are
-// rebuilt more often. Counted at 10,000 fish over 300 substeps (as bench/instructions.py
-// counts): a rebuild every 8 substeps and 2594 instructions a fish-step, against every 5 and
-// 2745 with skins set by each fish's speed alone (base 0.05 L, time 0.05 s) and the test on its
-// whole move. Over 120 substeps base 0.05 - 0.07 L and time 0.08 - 0.15 s were within 1 % of
-// each other.
+// lengths of the longest fish plus the distance its velocity less the school's mean velocity covers
+// in kListSkinTime, in a school whose velocity differences have a root mean square of
+// kListSkinTypical (the time goes as one over the square root of it: neighbour_lists.cpp derives
+// why). Wider lists are longer to read every substep; narrower ones are rebuilt more often. Counted
+// at 10,000 fish over 300 substeps (as bench/instructions.py counts): a rebuild every 8 substeps
+// and 2594 instructions a fish-step, against every 5 and 2745 with skins set by each fish's speed
+// alone (base 0.05 L, time 0.05 s) and the test on its whole move. Over 120 substeps base
+// 0.05 - 0.07 L and time 0.08 - 0.15 s were within 1 % of each other.
 constexpr float kListSkinBase = 0.05f;    // L
 constexpr float kListSkinTime = 0.1f;     // s
 constexpr float kListSkinTypical = 0.8f;  // L/s, a default school's rms velocity difference

@@ -22,11 +22,11 @@ struct Kernels {
   const char* name;  // "baseline" or "avx2"
   /// The sums of the fish in sorted slots [begin, end), into out[0, end - begin).
   void (*sense_neighbours)(const NeighbourData& data, int begin, int end, NeighbourSums* out);
-  /// The slots j within radius + skin[j] (m) of `slot` (excluding any at distance zero)
-  /// through the grid, into out[0, capacity) as record offsets (j << kRecordShift,
-  /// neighbour_kernel.h); returns how many there are: all were written if
-  /// that plus kLanes is at most `capacity`. max_skin (m) is at least every skin[j]; skin is in
-  /// slot order and readable kSnapshotPadding past the last slot.
+  /// The slots j within radius + skin[j] (m) of `slot` (excluding any at distance zero) through the
+  /// grid, into out[0, capacity) as record offsets (j << kRecordShift, neighbour_kernel.h); returns
+  /// how many there are: all were written if that plus kLanes is at most `capacity`. max_skin (m)
+  /// is at least every skin[j]; skin is in slot order and readable kSnapshotPadding past the last
+  /// slot.
   int (*list_neighbours)(const NeighbourData& data, int slot, float radius, const float* skin, float max_skin,
                          int* out, int capacity);
   /// Bone angles (rad) of `count` fish: out[10 i + k] = scale[i] sin(phase[i] - delay[k])

@@ -1,15 +1,14 @@
 // Uniform grid over the school, rebuilt every step by a counting sort.
 //
-// Cells are cubes, or shorter along x (so that a row's run overshoots a query's reach by less);
-// the grid spans the points' bounding box (grid_view.h for the layout, and
-// for the periodic fallback when the points are spread too wide for the cell budget). The
-// points are counting-sorted by cell, x fastest, so the cells of a row along x are one
-// contiguous run of the sorted order, and a caller that copies its per-point data into that
-// order reads each neighbour row as one contiguous range. Within a cell the points keep
-// their index order: the sorted order, and with it every sum over neighbours, depends on the
-// positions and the order the points come in alone (the school stores its fish in the last
-// sorted order, School::renumber). Memory is reserved for the largest count seen: rebuilding allocates
-// nothing.
+// Cells are cubes, or shorter along x (so that a row's run overshoots a query's reach by less); the
+// grid spans the points' bounding box (grid_view.h for the layout, and for the periodic fallback
+// when the points are spread too wide for the cell budget). The points are counting-sorted by cell,
+// x fastest, so the cells of a row along x are one contiguous run of the sorted order, and a caller
+// that copies its per-point data into that order reads each neighbour row as one contiguous range.
+// Within a cell the points keep their index order: the sorted order, and with it every sum over
+// neighbours, depends on the positions and the order the points come in alone (the school stores
+// its fish in the last sorted order, School::renumber). Memory is reserved for the largest count
+// seen: rebuilding allocates nothing.
 #pragma once
 
 #include <cstdint>
