@@ -45,19 +45,66 @@ void fill_snapshot(const std::vector<int>& order, const std::vector<Kinematics>&
   }
 }
 
+// Lists or a grid. Per fish and substep, lists cost their scan S_l plus a rebuild B shared over
+// the L substeps they last; a grid with cells of the perception radius and no skins, rebuilt
+// every substep, costs its build and scan G. The grid is cheaper while L < B / (G - S_l). Counted
+// at 10,000 fish with a predator through them at 6 m/s (the lists' skins wide, B about 2,900
+// instructions, G - S_l about 1,100): L < 2.6. So lists that last two substeps or fewer, twice
+// running, give way to the grid; while scanning, the skins are still set and the rebuild test
+// still run (set_reference, moved_beyond_skin, cheap next to either), and lists come back once
+// lists set then would have lasted three substeps. Over the scatter's 150 substeps that is 4,040
+// -> 3,690 instructions a fish-step (coming back at four substeps 3,713, at six 3,759); a school
+// swimming calmly (lists lasting about eight substeps) never scans.
 bool NeighbourLists::update(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits,
                             float max_length, const SkinRule& skin, const Coefficients& c,
                             const glm::dvec3& mean_position, ThreadPool& pool) {
   // The school's mean move since the rebuild: the mean position now less the mean then.
   const glm::vec3 drift(mean_position - built_mean_);
-  if (!valid_ || skin != rule_ || int(built_at_.size()) != int(state.size()) || moved_beyond_skin(state, drift)) {
-    rule_ = skin;
-    rebuild(state, traits, max_length, c, pool);
-    built_mean_ = mean_position;
-    return true;
+  const bool stale = !valid_ || skin != rule_ || int(built_at_.size()) != int(state.size());
+  if (stale) {
+    scanning_ = false;
+    short_runs_ = 0;
+  } else if (!moved_beyond_skin(state, drift)) {
+    ++served_;
+    if (!scanning_) {
+      fill_snapshot(grid_.order(), state, traits, &snapshot_);
+      return false;
+    }
+    if (served_ < kListsLastAgain) {
+      scan(state, traits, max_length, c);
+      return false;
+    }
+    scanning_ = false;  // lists would last again
+    short_runs_ = 0;
+  } else if (!scanning_) {
+    short_runs_ = served_ <= kListsShortLived ? short_runs_ + 1 : 0;
+    scanning_ = short_runs_ >= 2;
   }
+  rule_ = skin;
+  served_ = 1;
+  if (scanning_) {
+    set_reference(state, mean_position);
+    scan(state, traits, max_length, c);
+    return false;
+  }
+  rebuild(state, traits, max_length, c, pool);
+  built_mean_ = mean_position;
+  return true;
+}
+
+void NeighbourLists::set_reference(const std::vector<Kinematics>& state, const glm::dvec3& mean_position) {
+  set_skins(state);
+  built_at_.resize(state.size());
+  for (std::size_t i = 0; i < state.size(); ++i) built_at_[i] = state[i].position;
+  built_mean_ = mean_position;
+}
+
+void NeighbourLists::scan(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits,
+                          float max_length, const Coefficients& c) {
+  grid_.build(&state[0].position.x, int(sizeof(Kinematics) / sizeof(float)), int(state.size()),
+              c.perception_radius * max_length, kGridXDivisions);
   fill_snapshot(grid_.order(), state, traits, &snapshot_);
-  return false;
+  ++scanned_;
 }
 
 void NeighbourLists::adopt_slot_order() {
@@ -174,6 +221,7 @@ void NeighbourLists::build_block(int block, const Coefficients& c) {
 
 NeighbourListView NeighbourLists::view() const {
   NeighbourListView v;
+  if (scanning_) return v;
   v.blocks = block_data_.data();
   v.begin = begin_.data();
   v.size = size_.data();
@@ -182,6 +230,7 @@ NeighbourListView NeighbourLists::view() const {
 
 std::int64_t NeighbourLists::entries() const {
   std::int64_t total = 0;
+  if (scanning_) return total;
   for (int s : size_) total += s;
   return total;
 }

@@ -20,6 +20,12 @@
 // (adopt_slot_order), so the order is the identity between rebuilds and every per-fish array is
 // read in turn.
 //
+// Lists that last only a substep or two (a predator through the school, fish bursting off) cost
+// more to rebuild than a grid without skins, built and scanned every substep: then the grid is
+// scanned instead, the skins still set and the rebuild test still run, until lists would last
+// again (kListsShortLived, kListsLastAgain). The fish keep their numbering while the grid is
+// scanned, and the grid's order of them is the slot order.
+//
 // Determinism: the rebuild test is over all fish, and a list depends on the state at its rebuild
 // alone, so results do not depend on the thread count; only the order of a fish's neighbours in
 // its list (the grid's row order at the rebuild) can differ from a fresh scan, which changes sums
@@ -55,14 +61,23 @@ struct SkinRule {
   }
 };
 
+/// While lists last this few substeps or fewer, twice running, rebuilding them costs more than
+/// scanning a grid without skins each substep does: the fish are sensed from such a grid until
+/// lists built by the same rule would have lasted kListsLastAgain substeps (neighbour_lists.cpp).
+constexpr int kListsShortLived = 2;
+constexpr int kListsLastAgain = 3;
+
 class NeighbourLists {
  public:
   /// Makes the lists valid for the fish's positions now: rebuilds the grid and the lists if
   /// they were never built, were invalidated, the rule changed, or some fish has moved more
   /// than its skin since, less the school's mean move; otherwise refreshes the snapshot.
-  /// `skin` sets each fish's margin past its perception radius (c.perception_radius times its
-  /// length); `mean_position` (m) is the mean of the fish's positions now, which the school has
-  /// summed. Returns true if it rebuilt.
+  /// While lists would be short-lived (kListsShortLived) it builds a grid without skins instead,
+  /// every substep, and view() is empty: the kernel scans the grid. `skin` sets each fish's
+  /// margin past its perception radius (c.perception_radius times its length); `mean_position`
+  /// (m) is the mean of the fish's positions now, which the school has summed. Returns true if it
+  /// rebuilt the lists (the caller renumbers its fish into slot order, adopt_slot_order); while
+  /// scanning, false, and order() is the grid's order of the fish as they are numbered.
   bool update(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits, float max_length,
               const SkinRule& skin, const Coefficients& c, const glm::dvec3& mean_position, ThreadPool& pool);
   /// After a rebuild, the caller has put its fish in slot order (fish s is the one in slot s):
@@ -77,8 +92,10 @@ class NeighbourLists {
   const UniformGrid& grid() const { return grid_; }
   NeighbourListView view() const;
 
-  /// How many times the lists have been built, and how many entries they hold now.
+  /// How many times the lists have been built, how many substeps sensed from the grid
+  /// instead, and how many entries the lists hold now.
   std::uint64_t rebuilds() const { return rebuilds_; }
+  std::uint64_t scanned_substeps() const { return scanned_; }
   std::int64_t entries() const;
 
  private:
@@ -87,6 +104,11 @@ class NeighbourLists {
   bool moved_beyond_skin(const std::vector<Kinematics>& state, const glm::vec3& drift) const;
   void rebuild(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits, float max_length,
                const Coefficients& c, ThreadPool& pool);
+  /// The grid alone, cells as wide as the longest perception radius, and the snapshot in its order.
+  void scan(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits, float max_length,
+            const Coefficients& c);
+  /// Takes the fish's positions and skins now as those the next rebuild test is against.
+  void set_reference(const std::vector<Kinematics>& state, const glm::dvec3& mean_position);
   /// Each fish's skin by the rule, and the widest; returns the mean (m).
   float set_skins(const std::vector<Kinematics>& state);
   void build_block(int block, const Coefficients& c);
@@ -103,7 +125,11 @@ class NeighbourLists {
   float max_skin_ = 0.0f;               // m
   SkinRule rule_;
   bool valid_ = false;
+  bool scanning_ = false;    // sensing from the grid: the lists would be short-lived
+  int served_ = 0;           // substeps the lists (built, or only tested while scanning) have served
+  int short_runs_ = 0;       // lists in a row that served kListsShortLived substeps or fewer
   std::uint64_t rebuilds_ = 0;
+  std::uint64_t scanned_ = 0;
 };
 
 }  // namespace shoal

@@ -339,7 +339,9 @@ void School::substep(float dt) {
   const std::uint64_t counter = 4 * substep_;
   const bool wander = c_.wander > 0.0f;
   const bool constrained = surroundings_.obstacles || surroundings_.container || !surroundings_.predators.empty();
-  const std::vector<int>& order = lists_.order();  // the identity: the fish are stored in slot order
+  // Slot -> fish: the identity while the lists last (the fish are stored in slot order), the
+  // grid's order while the lists' update scans it instead (neighbour_lists.h).
+  const std::vector<int>& order = lists_.order();
   const Kernels& k = kernels();
   pool_->parallel_for(count(), [&](int begin, int end) {
     sense_neighbours(lists_.snapshot(), lists_.grid(), c_, begin, end, &senses_[begin], lists_.view());

@@ -96,8 +96,11 @@ class School {
   /// The goal's navigation field as it stands (laid_out() false if none).
   const NavigationField& navigation_field() const { return field_; }
 
-  /// How many times the step has rebuilt its grid and neighbour lists (neighbour_lists.h).
+  /// How many times the step has rebuilt its grid and neighbour lists, and how many substeps
+  /// it sensed the fish from a grid alone because lists would have been short-lived
+  /// (neighbour_lists.h).
   std::uint64_t neighbour_list_rebuilds() const { return lists_.rebuilds(); }
+  std::uint64_t neighbour_grid_substeps() const { return lists_.scanned_substeps(); }
 
   /// The per-bone amplitude (rad) and delay (rad) of the wave at full amplitude.
   const WaveShape& wave_shape() const { return wave_; }

@@ -553,6 +553,9 @@ void bind_school(py::module_& m) {
   cls.def_property_readonly("substeps", &School::substeps_taken, "substeps taken so far");
   cls.def_property_readonly("neighbour_list_rebuilds", &School::neighbour_list_rebuilds,
                             "how many substeps rebuilt the grid and the neighbour lists (docs/model.md)");
+  cls.def_property_readonly("neighbour_grid_substeps", &School::neighbour_grid_substeps,
+                            "how many substeps sensed the fish from a grid alone, while neighbour lists would "
+                            "have lasted two substeps or fewer (docs/model.md)");
   cls.def_property_readonly("navigation_field_rebuilds", &School::navigation_field_rebuilds,
                             "how many times the goal's navigation field has been swept: when first needed, then "
                             "whenever the target moved more than a cell (a path goal) or the lattice was laid out "

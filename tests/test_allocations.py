@@ -100,10 +100,11 @@ PROBE = textwrap.dedent(r"""
         for threads in (1, 2):
             s = scene(name, threads)
             s.advance(24, 24.0)
-            rebuilds = s.neighbour_list_rebuilds
+            rebuilds, scanned = s.neighbour_list_rebuilds, s.neighbour_grid_substeps
             stepped, idle = loop(s.step), loop(nothing)
             out.append(dict(scene=name, threads=threads, stepped=stepped, idle=idle,
-                            rebuilds=s.neighbour_list_rebuilds - rebuilds))
+                            rebuilds=s.neighbour_list_rebuilds - rebuilds,
+                            scanned=s.neighbour_grid_substeps - scanned))
     # A loop that does allocate: numpy takes a large array's memory with malloc.
     allocating = loop(lambda dt: np.empty(1 << 20))
     print(json.dumps(dict(runs=out, allocating=allocating)))
@@ -145,4 +146,6 @@ def test_the_shim_counts(counts):
 def test_stepping_allocates_nothing(counts):
     runs = counts["runs"]
     assert all(run["rebuilds"] >= 10 for run in runs), runs  # lists rebuilt on the way
+    # The predator's scatter is sensed from the grid for some substeps (neighbour_lists.h).
+    assert all(run["scanned"] > 0 for run in runs if run["scene"] == "predator"), runs
     assert [run for run in runs if run["stepped"] != 0] == [], runs

@@ -115,3 +115,49 @@ def test_lists_follow_relative_moves_not_the_school_s(motion):
         np.testing.assert_array_equal(school.sensed_neighbours, want)
     assert want.mean() > 10
     assert school.neighbour_list_rebuilds - rebuilds > 1  # the lists were rebuilt, more than the once set_state asks
+
+
+def scattered_by_a_predator(threads=0):
+    """1,500 fish and a predator through them at 6 m/s: fish bursting off make lists last a
+    substep or two."""
+    school = shoal.School(shoal.SchoolParams(count=1500, seed=5), threads=threads)
+    school.advance(12, 24.0)
+    centre = school.positions.mean(axis=0)
+    school.set_predators(np.array([centre - [1.5, 0, 0]], np.float32), np.array([[6.0, 0, 0]], np.float32),
+                         np.array([0.3], np.float32))
+    return school
+
+
+def test_a_scattering_school_is_sensed_from_the_grid_exactly():
+    # While lists would last two substeps or fewer the step senses from a grid built each
+    # substep instead, and goes back to lists once lists would last again (neighbour_lists.h).
+    # Lists, grid and the switches between them: each fish senses exactly what brute force finds.
+    school = scattered_by_a_predator()
+    lengths = school.body_lengths
+    modes = ""  # each substep: G from the grid, R lists rebuilt, . lists reused
+    for _ in range(130):
+        start = school.positions
+        rebuilds, scanned = school.neighbour_list_rebuilds, school.neighbour_grid_substeps
+        school.step(0.01)
+        rebuilt, from_grid = school.neighbour_list_rebuilds > rebuilds, school.neighbour_grid_substeps > scanned
+        assert not (rebuilt and from_grid)
+        modes += "G" if from_grid else ("R" if rebuilt else ".")
+        want = sensed_by_brute_force(start, lengths, school.params.perception_radius)
+        np.testing.assert_array_equal(school.sensed_neighbours, want)
+    assert want.mean() > 10
+    assert modes.count("G") >= 20, modes  # the scatter was sensed from the grid
+    assert modes.index("G") < 10, modes  # from its first substeps
+    assert "R.." in modes[modes.rindex("G"):], modes  # and the lists came back, lasting again
+
+
+def test_a_scattering_school_is_the_same_whatever_the_thread_count():
+    # Whether to scan the grid is decided on every fish's move, so it is the same decision for
+    # any thread count, and so are the results.
+    runs = []
+    for threads in (1, 2, 3):
+        school = scattered_by_a_predator(threads)
+        for _ in range(60):
+            school.step(0.01)
+        assert school.neighbour_grid_substeps > 20
+        runs.append((school.positions.tobytes(), school.velocities.tobytes(), school.neighbour_grid_substeps))
+    assert runs[1] == runs[0] and runs[2] == runs[0]
