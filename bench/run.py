@@ -3,7 +3,8 @@
 
     python3 bench/run.py [--quick] [--skip-blender] [--skip-bake] [--json out/bench.json]
                          [--counts 1000,10000,20000,100000] [--boids-counts 1000,10000,20000]
-                         [--steps 20] [--warmup 1.0] [--threads N] [--compare OLD.json]
+                         [--steps 20] [--warmup 1.0] [--threads N] [--predator-fish 10000]
+                         [--compare OLD.json]
 
 Measures, one after the other on the same machine, and prints side by side:
 
@@ -14,6 +15,9 @@ Measures, one after the other on the same machine, and prints side by side:
    turns (ABBA order) on the same school, so both see the same fish and the same machine
    load; the median over the blocks is reported, with the mean neighbour count
    (steering()["neighbours"]) read after each block, outside the timing.
+   Then a scatter: a predator 0.3 m across sent through a warmed-up school of --predator-fish
+   at 6 m/s from 3 m behind its centre, the 1.5 s after it appears timed (fresh school each
+   block), with the substeps the fish were sensed from the grid alone and the list rebuilds.
 2. Blender's built-in Boids (bench/blender_boids.py) in Debian's Blender 3.4.1 at the same
    counts and with --steps frames, the median of a few runs; the ratio core / Boids.
 3. The add-on's bake in the same Blender (bench/bake_speed.py): keys per second against the
@@ -81,6 +85,8 @@ def parse_args(argv=None):
     p.add_argument("--max-repeats", type=int, default=None, help="timed blocks at most (25; quick 9)")
     p.add_argument("--boids-runs", type=int, default=None, help="Boids runs per count (3; quick 1)")
     p.add_argument("--bake-repeat", type=int, default=None, help="bakes and floors (2; quick 1)")
+    p.add_argument("--predator-fish", type=int, default=10000,
+                   help="fish in the predator scatter (0: none)")
     p.add_argument("--bake-fish", type=int, default=1000)
     p.add_argument("--bake-frames", type=int, default=250)
     p.add_argument("--threads", type=int, default=0,
@@ -326,6 +332,48 @@ def core_one_count(n, paths, args):
     return out
 
 
+# The scatter: a predator this wide (m) at this speed (m/s) from this far behind the school's
+# centre (m), timed for this many substeps from when it appears.
+SCATTER_RADIUS = 0.3
+SCATTER_SPEED = 6.0
+SCATTER_START = 3.0
+SCATTER_SUBSTEPS = 150
+
+
+def predator_bench(args):
+    """A predator through the school: fish-steps/s over the scatter, on the best SIMD path."""
+    import numpy as np
+    import shoal
+
+    n = args.predator_fish
+    params = shoal.SchoolParams(count=n, seed=args.seed)
+    dt = params.max_substep
+    times, grid, rebuilds, nbs = [], [], [], []
+    for r in range(max(args.min_repeats, 3)):
+        # A fresh school each block: the threat level a predator leaves is part of the state.
+        school = shoal.School(params, threads=args.threads)
+        for _ in range(max(1, int(round(args.warmup / dt)))):
+            school.step(dt)
+        centre = school.positions.mean(axis=0)
+        school.set_predators(np.array([centre - [SCATTER_START, 0, 0]], np.float32),
+                             np.array([[SCATTER_SPEED, 0, 0]], np.float32),
+                             np.array([SCATTER_RADIUS], np.float32))
+        g0, r0 = school.neighbour_grid_substeps, school.neighbour_list_rebuilds
+        times.append(time_block(school, SCATTER_SUBSTEPS, dt))
+        grid.append(school.neighbour_grid_substeps - g0)
+        rebuilds.append(school.neighbour_list_rebuilds - r0)
+        nbs.append(mean_neighbours(school))
+    med = statistics.median(times)
+    return {"fish": n, "threads": args.threads, "substeps": SCATTER_SUBSTEPS, "repeats": len(times),
+            "predator": {"radius": SCATTER_RADIUS, "speed": SCATTER_SPEED, "start_behind": SCATTER_START},
+            "fish_steps_per_s": round(n * SCATTER_SUBSTEPS / med, 1),
+            "step_ms": round(med / SCATTER_SUBSTEPS * 1e3, 4),
+            "step_ms_min": round(min(times) / SCATTER_SUBSTEPS * 1e3, 4),
+            "step_ms_max": round(max(times) / SCATTER_SUBSTEPS * 1e3, 4),
+            "grid_substeps": grid[0], "list_rebuilds": rebuilds[0], "neighbours_at_end": round(nbs[0], 2),
+            "block_seconds": [round(t, 6) for t in times]}
+
+
 def core_bench(args, allow_switch=True):
     """All counts. Both SIMD paths in this process when set_simd_path exists; otherwise the
     default path here and the baseline in a subprocess with SHOAL_SIMD=baseline."""
@@ -568,6 +616,19 @@ def report(res):
             lines.append(row)
         lines.append("")
 
+    scatter = res.get("predator")
+    if scatter:
+        lines.append("A predator through the school (%.1f m across, %g m/s from %g m behind its centre): the "
+                     "%d substeps after it appears, median of %d blocks, %d threads" % (
+                         2 * scatter["predator"]["radius"], scatter["predator"]["speed"],
+                         scatter["predator"]["start_behind"], scatter["substeps"], scatter["repeats"],
+                         scatter["threads"]))
+        lines.append("  %9s %9s %14s %6s  %s" % ("fish", "ms/step", "fish-steps/s", "+-", "sensing"))
+        lines.append("  %9s %9.3f %14s %5.0f%%  %d substeps from the grid alone, %d list rebuilds" % (
+            "{:,}".format(scatter["fish"]), scatter["step_ms"], si(scatter["fish_steps_per_s"]), spread(scatter),
+            scatter["grid_substeps"], scatter["list_rebuilds"]))
+        lines.append("")
+
     boids = res.get("boids")
     if boids:
         ver = next((b["blender_version"] for b in boids if b["blender_version"]), "?")
@@ -642,6 +703,8 @@ def figures(res):
         for p in paths:
             if p in c["paths"]:
                 f["core %s %d fish-steps/s" % (p, c["fish"])] = c["paths"][p]["fish_steps_per_s"]
+    if res.get("predator"):
+        f["predator scatter %d fish-steps/s" % res["predator"]["fish"]] = res["predator"]["fish_steps_per_s"]
     for b in res.get("boids") or []:
         f["Boids %d boid-steps/s" % b["count"]] = b["boid_steps_per_s"]
         if b.get("core_over_boids"):
@@ -702,6 +765,9 @@ def main(argv=None):
     others = res["machine"]["others_cpu_share"] = {}
     meter = CpuMeter()
     res["core"], res["core_switch"], res["core_paths"] = core_bench(args)
+    if args.predator_fish > 0:
+        log("core: %d fish and a predator through them" % args.predator_fish)
+        res["predator"] = predator_bench(args)
     others["core"] = meter.others_share()
     if blender:
         meter = CpuMeter()
