@@ -6,6 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import shoal
+import shoal._core as core
 
 
 def brute_force(points, i, radius):
@@ -150,14 +151,22 @@ def test_a_scattering_school_is_sensed_from_the_grid_exactly():
     assert "R.." in modes[modes.rindex("G"):], modes  # and the lists came back, lasting again
 
 
-def test_a_scattering_school_is_the_same_whatever_the_thread_count():
+def test_a_scattering_school_is_the_same_whatever_the_thread_count_and_simd_path():
     # Whether to scan the grid is decided on every fish's move, so it is the same decision for
-    # any thread count, and so are the results.
-    runs = []
-    for threads in (1, 2, 3):
-        school = scattered_by_a_predator(threads)
-        for _ in range(60):
-            school.step(0.01)
-        assert school.neighbour_grid_substeps > 20
-        runs.append((school.positions.tobytes(), school.velocities.tobytes(), school.neighbour_grid_substeps))
-    assert runs[1] == runs[0] and runs[2] == runs[0]
+    # any thread count, and so are the results; the grid's scan gives the same bits on every
+    # SIMD path, as the lists do.
+    runs = {}
+    before = core.simd_path()
+    try:
+        for path in core.simd_paths():
+            core.set_simd_path(path)
+            for threads in (1, 2, 3):
+                school = scattered_by_a_predator(threads)
+                for _ in range(60):
+                    school.step(0.01)
+                assert school.neighbour_grid_substeps > 20
+                runs[(path, threads)] = (school.positions.tobytes(), school.velocities.tobytes(),
+                                         school.neighbour_grid_substeps)
+    finally:
+        core.set_simd_path(before)
+    assert len(set(runs.values())) == 1, {k: hash(v) for k, v in runs.items()}
