@@ -136,7 +136,9 @@ def test_a_scattering_school_is_sensed_from_the_grid_exactly():
     school = scattered_by_a_predator()
     lengths = school.body_lengths
     modes = ""  # each substep: G from the grid, R lists rebuilt, . lists reused
-    for _ in range(130):
+    for k in range(130):
+        if k == 40:  # fish moved from outside the step while scanning: lists again, then the grid
+            school.set_state(school.positions + np.float32(0.05), school.velocities)
         start = school.positions
         rebuilds, scanned = school.neighbour_list_rebuilds, school.neighbour_grid_substeps
         school.step(0.01)
@@ -148,6 +150,8 @@ def test_a_scattering_school_is_sensed_from_the_grid_exactly():
     assert want.mean() > 10
     assert modes.count("G") >= 20, modes  # the scatter was sensed from the grid
     assert modes.index("G") < 10, modes  # from its first substeps
+    # set_state rebuilt the lists while scanning; they were short-lived, and the grid came back.
+    assert modes[39:41] == "GR" and "G" in modes[41:45], modes
     assert "R.." in modes[modes.rindex("G"):], modes  # and the lists came back, lasting again
 
 
