@@ -87,16 +87,16 @@ bool NeighbourLists::update(const std::vector<Kinematics>& state, const std::vec
     scan(state, traits, max_length, c);
     return false;
   }
-  rebuild(state, traits, max_length, c, pool);
-  built_mean_ = mean_position;
+  rebuild(state, traits, max_length, c, mean_position, pool);
   return true;
 }
 
-void NeighbourLists::set_reference(const std::vector<Kinematics>& state, const glm::dvec3& mean_position) {
-  set_skins(state);
+float NeighbourLists::set_reference(const std::vector<Kinematics>& state, const glm::dvec3& mean_position) {
+  const float mean_skin = set_skins(state);
   built_at_.resize(state.size());
   for (std::size_t i = 0; i < state.size(); ++i) built_at_[i] = state[i].position;
   built_mean_ = mean_position;
+  return mean_skin;
 }
 
 void NeighbourLists::scan(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits,
@@ -165,9 +165,10 @@ float NeighbourLists::set_skins(const std::vector<Kinematics>& state) {
 }
 
 void NeighbourLists::rebuild(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits,
-                             float max_length, const Coefficients& c, ThreadPool& pool) {
+                             float max_length, const Coefficients& c, const glm::dvec3& mean_position,
+                             ThreadPool& pool) {
   const int n = int(state.size());
-  const float mean_skin = set_skins(state);
+  const float mean_skin = set_reference(state, mean_position);
   // Grid cells as wide as a typical list's reach, R_max + 2 mean skin: the few fast fish's wider
   // reach spans more cells.
   grid_.build(&state[0].position.x, int(sizeof(Kinematics) / sizeof(float)), n,
@@ -185,8 +186,6 @@ void NeighbourLists::rebuild(const std::vector<Kinematics>& state, const std::ve
         for (int b = b0; b < b1; ++b) build_block(b, c);
       },
       1);
-  built_at_.resize(n);
-  for (int i = 0; i < n; ++i) built_at_[i] = state[i].position;
   valid_ = true;
   ++rebuilds_;
 }

@@ -103,12 +103,13 @@ class NeighbourLists {
   /// than its skin.
   bool moved_beyond_skin(const std::vector<Kinematics>& state, const glm::vec3& drift) const;
   void rebuild(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits, float max_length,
-               const Coefficients& c, ThreadPool& pool);
+               const Coefficients& c, const glm::dvec3& mean_position, ThreadPool& pool);
   /// The grid alone, cells as wide as the longest perception radius, and the snapshot in its order.
   void scan(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits, float max_length,
             const Coefficients& c);
-  /// Takes the fish's positions and skins now as those the next rebuild test is against.
-  void set_reference(const std::vector<Kinematics>& state, const glm::dvec3& mean_position);
+  /// Takes the fish's positions, their mean (m) and their skins now as those the rebuild test is
+  /// against; returns the mean skin (m).
+  float set_reference(const std::vector<Kinematics>& state, const glm::dvec3& mean_position);
   /// Each fish's skin by the rule, and the widest; returns the mean (m).
   float set_skins(const std::vector<Kinematics>& state);
   void build_block(int block, const Coefficients& c);
