@@ -353,13 +353,17 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
   }
 }
 
-// Stage A's test, one pack: which of the first `remaining` lanes (at most eight) are within
-// range and not at the fish's own place (which also skips the fish itself), as a lane mask.
+// Stage A's test, one pack: which lanes are within range and not at the fish's own place (which
+// also skips the fish itself), as a lane mask.
 // r = (dx, dy, dz); d^2 is computed as stage B computes it again: the same bits.
-inline int within_range(F8 dx, F8 dy, F8 dz, F8 radius2, int remaining) {
+inline int within_range(F8 dx, F8 dy, F8 dz, F8 radius2) {
   const F8 d2 = (dx * dx + dy * dy) + dz * dz;
+  return bits(and_not(d2 != splat(0.0f), d2 > radius2));
+}
+// The bits of the first `remaining` lanes (all eight from eight on).
+inline int first_lanes(int remaining) {
   const unsigned left = unsigned(remaining) < unsigned(kLanes) ? unsigned(remaining) : unsigned(kLanes);
-  return bits(and_not(d2 != splat(0.0f), d2 > radius2)) & int((1u << left) - 1u);
+  return int((1u << left) - 1u);
 }
 
 // Stage A's batch is full: stage B over its whole packs of eight, the rest kept for the next.
@@ -392,25 +396,34 @@ inline void sense_one(const NeighbourData& data, const Self& f, Scratch& b, Lane
   const F8 radius2 = splat(f.radius2);
   int n = 0;     // entries in the current batch
   int base = 0;  // list position of its first entry
+  const auto within = [&](int j0) {
+    return within_range(load(xs + j0) - px, load(ys + j0) - py, load(zs + j0) - pz, radius2);
+  };
+  const auto take = [&](int j0, int mask) {
+    pack_store_index(b.j + n, j0, pack_permutation(mask), kRecordShift);
+    n += __builtin_popcount(mask);
+  };
+  // One run of sorted points: whole packs, then the last one masked to the run's end, in pieces
+  // that fit in the batch whatever passes, so the inner loop makes no call.
+  const auto scan_run = [&](int run_begin, int run_end) {
+    for (int piece = run_begin; piece < run_end; piece += kBatch - kLanes) {
+      const int end = piece + (kBatch - kLanes) < run_end ? piece + (kBatch - kLanes) : run_end;
+      if (n + (end - piece) > kBatch) flush_whole_packs(data, f, b, &n, &base, sums, owner, out);
+      int j0 = piece;
+      for (; j0 + kLanes <= end; j0 += kLanes) take(j0, within(j0));
+      if (j0 < end) take(j0, within(j0) & first_lanes(end - j0));
+    }
+  };
   for (int kz = 0; kz < count[2]; ++kz) {
     const int z = first[2] + kz >= nz ? first[2] + kz - nz : first[2] + kz;
     for (int ky = 0; ky < rows_y; ++ky) {
       const int y = first[1] + ky >= ny ? first[1] + ky - ny : first[1] + ky;
       const int row = nx * (y + ny * z);
-      // Along x one run, or two where a periodic row wraps round.
-      int runs[2][2] = {{g.cell_start[row + first[0]], g.cell_start[row + (x_end > nx ? nx : x_end)]},
-                        {g.cell_start[row], g.cell_start[row + (x_end > nx ? x_end - nx : 0)]}};
-      for (int r = 0; r < (x_end > nx ? 2 : 1); ++r) {
-        // In pieces that fit in the batch whatever passes, so the inner loop makes no call.
-        for (int piece = runs[r][0]; piece < runs[r][1]; piece += kBatch - kLanes) {
-          const int end = piece + (kBatch - kLanes) < runs[r][1] ? piece + (kBatch - kLanes) : runs[r][1];
-          if (n + (end - piece) > kBatch) flush_whole_packs(data, f, b, &n, &base, sums, owner, out);
-          for (int j0 = piece; j0 < end; j0 += kLanes) {
-            const int mask = within_range(load(xs + j0) - px, load(ys + j0) - py, load(zs + j0) - pz, radius2, end - j0);
-            pack_store_index(b.j + n, j0, pack_permutation(mask), kRecordShift);
-            n += __builtin_popcount(mask);
-          }
-        }
+      if (x_end <= nx) {
+        scan_run(g.cell_start[row + first[0]], g.cell_start[row + x_end]);
+      } else {  // a periodic row that wraps round: two runs
+        scan_run(g.cell_start[row + first[0]], g.cell_start[row + nx]);
+        scan_run(g.cell_start[row], g.cell_start[row + x_end - nx]);
       }
     }
   }
@@ -436,7 +449,7 @@ inline void sense_from_list(const NeighbourData& data, const Self& f, Scratch& b
     // slots, masked off.
     F8 q[3];
     gather_positions(reinterpret_cast<const char*>(data.record), list + k0, q);
-    const int mask = within_range(q[0] - px, q[1] - py, q[2] - pz, radius2, size - k0);
+    const int mask = within_range(q[0] - px, q[1] - py, q[2] - pz, radius2) & first_lanes(size - k0);
     pack_store_ints(b.j + n, list + k0, pack_permutation(mask));
     n += __builtin_popcount(mask);
   }
@@ -456,14 +469,19 @@ int list_neighbours_impl(const NeighbourData& data, int slot, float radius, cons
   const F8 px = splat(p[0]), py = splat(p[1]), pz = splat(p[2]);
   const F8 own = splat(radius);
   int n = 0;
+  const auto within = [&](int j0) {
+    const F8 reach = own + load(skin + j0);
+    return within_range(load(data.x + j0) - px, load(data.y + j0) - py, load(data.z + j0) - pz, reach * reach);
+  };
+  const auto take = [&](int j0, int mask) {
+    if (n + kLanes <= capacity) pack_store_index(out + n, j0, pack_permutation(mask), kRecordShift);
+    n += __builtin_popcount(mask);
+  };
+  // Each run in whole packs, then the last one masked to the run's end.
   grid_for_each_run(data.grid, p, radius + max_skin, [&](int begin, int end) {
-    for (int j0 = begin; j0 < end; j0 += kLanes) {
-      const F8 reach = own + load(skin + j0);
-      const int mask = within_range(load(data.x + j0) - px, load(data.y + j0) - py, load(data.z + j0) - pz,
-                                    reach * reach, end - j0);
-      if (n + kLanes <= capacity) pack_store_index(out + n, j0, pack_permutation(mask), kRecordShift);
-      n += __builtin_popcount(mask);
-    }
+    int j0 = begin;
+    for (; j0 + kLanes <= end; j0 += kLanes) take(j0, within(j0));
+    if (j0 < end) take(j0, within(j0) & first_lanes(end - j0));
   });
   return n;
 }
