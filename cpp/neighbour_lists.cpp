@@ -48,13 +48,14 @@ void fill_snapshot(const std::vector<int>& order, const std::vector<Kinematics>&
 // Lists or a grid. Per fish and substep, lists cost their scan S_l plus a rebuild B shared over
 // the L substeps they last; a grid with cells of the perception radius and no skins, rebuilt
 // every substep, costs its build and scan G. The grid is cheaper while L < B / (G - S_l). Counted
-// at 10,000 fish with a predator through them at 6 m/s (the lists' skins wide, B about 2,900
-// instructions, G - S_l about 1,100): L < 2.6. So lists that last two substeps or fewer, twice
+// at 10,000 fish with a predator through them at 6 m/s (the lists' skins wide, B about 2,700
+// instructions, G - S_l about 870): L < 3.1. So lists that last two substeps or fewer, twice
 // running, give way to the grid; while scanning, the skins are still set and the rebuild test
 // still run (set_reference, moved_beyond_skin, cheap next to either), and lists come back once
-// lists set then would have lasted three substeps. Over the scatter's 150 substeps that is 4,040
-// -> 3,690 instructions a fish-step (coming back at four substeps 3,713, at six 3,759); a school
-// swimming calmly (lists lasting about eight substeps) never scans.
+// lists set then would have lasted three substeps. Over the scatter's 150 substeps that is 3,911
+// -> 3,467 instructions a fish-step (coming back at four substeps 3,479; scanning after lists of
+// three substeps, back at four 3,482, at five 3,504); a school swimming calmly (lists lasting
+// about eight substeps) never scans.
 bool NeighbourLists::update(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits,
                             float max_length, const SkinRule& skin, const Coefficients& c,
                             const glm::dvec3& mean_position, ThreadPool& pool) {
