@@ -228,11 +228,4 @@ NeighbourListView NeighbourLists::view() const {
   return v;
 }
 
-std::int64_t NeighbourLists::entries() const {
-  std::int64_t total = 0;
-  if (scanning_) return total;
-  for (int s : size_) total += s;
-  return total;
-}
-
 }  // namespace shoal

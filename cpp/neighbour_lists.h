@@ -92,11 +92,9 @@ class NeighbourLists {
   const UniformGrid& grid() const { return grid_; }
   NeighbourListView view() const;
 
-  /// How many times the lists have been built, how many substeps sensed from the grid
-  /// instead, and how many entries the lists hold now.
+  /// How many times the lists have been built, and how many substeps sensed from the grid instead.
   std::uint64_t rebuilds() const { return rebuilds_; }
   std::uint64_t scanned_substeps() const { return scanned_; }
-  std::int64_t entries() const;
 
  private:
   /// Whether some fish's move since the rebuild, less `drift` (m, the same for all), is longer
