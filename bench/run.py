@@ -348,9 +348,10 @@ def predator_bench(args):
     n = args.predator_fish
     params = shoal.SchoolParams(count=n, seed=args.seed)
     dt = params.max_substep
-    times, grid, rebuilds, nbs = [], [], [], []
-    for r in range(max(args.min_repeats, 3)):
-        # A fresh school each block: the threat level a predator leaves is part of the state.
+    times = []
+    for _ in range(max(args.min_repeats, 3)):
+        # A fresh school each block: the threat level a predator leaves is part of the state. The
+        # blocks step the same fish (same seed), so the counts below are the same in each.
         school = shoal.School(params, threads=args.threads)
         for _ in range(max(1, int(round(args.warmup / dt)))):
             school.step(dt)
@@ -360,9 +361,8 @@ def predator_bench(args):
                              np.array([SCATTER_RADIUS], np.float32))
         g0, r0 = school.neighbour_grid_substeps, school.neighbour_list_rebuilds
         times.append(time_block(school, SCATTER_SUBSTEPS, dt))
-        grid.append(school.neighbour_grid_substeps - g0)
-        rebuilds.append(school.neighbour_list_rebuilds - r0)
-        nbs.append(mean_neighbours(school))
+    grid = school.neighbour_grid_substeps - g0
+    rebuilds = school.neighbour_list_rebuilds - r0
     med = statistics.median(times)
     return {"fish": n, "threads": args.threads, "substeps": SCATTER_SUBSTEPS, "repeats": len(times),
             "predator": {"radius": SCATTER_RADIUS, "speed": SCATTER_SPEED, "start_behind": SCATTER_START},
@@ -370,7 +370,7 @@ def predator_bench(args):
             "step_ms": round(med / SCATTER_SUBSTEPS * 1e3, 4),
             "step_ms_min": round(min(times) / SCATTER_SUBSTEPS * 1e3, 4),
             "step_ms_max": round(max(times) / SCATTER_SUBSTEPS * 1e3, 4),
-            "grid_substeps": grid[0], "list_rebuilds": rebuilds[0], "neighbours_at_end": round(nbs[0], 2),
+            "grid_substeps": grid, "list_rebuilds": rebuilds, "neighbours_at_end": round(mean_neighbours(school), 2),
             "block_seconds": [round(t, 6) for t in times]}
 
 
