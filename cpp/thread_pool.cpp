@@ -1,35 +1,96 @@
 #include "thread_pool.h"
 
+#if defined(__x86_64__) || defined(_M_X64)
+#include <immintrin.h>
+#endif
+
 namespace shoal {
+
+namespace {
+// Chunks per thread: enough that the last ones even out the threads' finishing times, few
+// enough that each is long next to taking it (the caller's grain).
+constexpr int kChunksPerThread = 32;
+// Checks of the condition between readings of the clock while spinning.
+constexpr int kChecksPerClock = 64;
+
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(_M_X64)
+  _mm_pause();
+#endif
+}
+}  // namespace
 
 ThreadPool::ThreadPool(int threads) {
   if (threads <= 0) threads = static_cast<int>(std::thread::hardware_concurrency());
   if (threads <= 0) threads = 1;
-  for (int w = 1; w < threads; ++w) workers_.emplace_back([this] { worker_loop(); });
+  shares_ = std::vector<Share>(threads);
+  for (int w = 1; w < threads; ++w) workers_.emplace_back([this, w] { worker_loop(w); });
 }
 
 ThreadPool::~ThreadPool() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    stopping_ = true;
+    stopping_.store(true, std::memory_order_release);
   }
   start_.notify_all();
   for (std::thread& t : workers_) t.join();
 }
 
+template <class Ready>
+void ThreadPool::wait(std::condition_variable& wake, Ready ready) {
+  const auto until = std::chrono::steady_clock::now() + kSpin;
+  for (;;) {
+    for (int k = 0; k < kChecksPerClock; ++k) {
+      if (ready()) return;
+      cpu_relax();
+    }
+    if (std::chrono::steady_clock::now() >= until) break;
+  }
+  // Whoever makes ready() true does so under mutex_ or takes it before notifying: no lost wake-up.
+  std::unique_lock<std::mutex> lock(mutex_);
+  wake.wait(lock, ready);
+}
+
+void ThreadPool::run_chunk(int chunk) const {
+  const int begin = static_cast<int>(static_cast<std::int64_t>(n_) * chunk / chunks_);
+  const int end = static_cast<int>(static_cast<std::int64_t>(n_) * (chunk + 1) / chunks_);
+  if (begin < end) (*body_)(begin, end);
+}
+
 namespace {
-// Chunks per thread: enough that the last ones even out the threads' finishing times, few
-// enough that each is long next to taking it (the caller's grain).
-constexpr int kChunksPerThread = 8;
+// A share's range as one word: [front, back).
+std::uint64_t pack_range(int front, int back) {
+  return static_cast<std::uint64_t>(back) << 32 | static_cast<std::uint32_t>(front);
+}
+int front_of(std::uint64_t range) { return static_cast<int>(range & 0xffffffffu); }
+int back_of(std::uint64_t range) { return static_cast<int>(range >> 32); }
+
+// Takes the first chunk of a share, or its last; -1 once it is empty.
+int take_front(std::atomic<std::uint64_t>& share) {
+  std::uint64_t r = share.load(std::memory_order_relaxed);
+  while (front_of(r) < back_of(r)) {
+    if (share.compare_exchange_weak(r, pack_range(front_of(r) + 1, back_of(r)), std::memory_order_relaxed)) {
+      return front_of(r);
+    }
+  }
+  return -1;
+}
+int take_back(std::atomic<std::uint64_t>& share) {
+  std::uint64_t r = share.load(std::memory_order_relaxed);
+  while (front_of(r) < back_of(r)) {
+    if (share.compare_exchange_weak(r, pack_range(front_of(r), back_of(r) - 1), std::memory_order_relaxed)) {
+      return back_of(r) - 1;
+    }
+  }
+  return -1;
+}
 }  // namespace
 
-void ThreadPool::run_chunks() {
-  for (;;) {
-    const int chunk = next_chunk_.fetch_add(1, std::memory_order_relaxed);
-    if (chunk >= chunks_) return;
-    const int begin = static_cast<int>(static_cast<std::int64_t>(n_) * chunk / chunks_);
-    const int end = static_cast<int>(static_cast<std::int64_t>(n_) * (chunk + 1) / chunks_);
-    if (begin < end) (*body_)(begin, end);
+void ThreadPool::run_chunks(int thread) {
+  for (int chunk; (chunk = take_front(shares_[thread].range)) >= 0;) run_chunk(chunk);
+  const int threads = size();
+  for (int k = 1; k < threads; ++k) {
+    for (int chunk; (chunk = take_back(shares_[(thread + k) % threads].range)) >= 0;) run_chunk(chunk);
   }
 }
 
@@ -44,32 +105,35 @@ void ThreadPool::parallel_for(int n, RangeBody body, int grain) {
     n_ = n;
     const int by_size = grain > 1 ? (n + grain - 1) / grain : n;
     chunks_ = by_size < size() * kChunksPerThread ? by_size : size() * kChunksPerThread;
-    next_chunk_.store(0, std::memory_order_relaxed);
-    pending_ = static_cast<int>(workers_.size());
-    ++generation_;
+    for (int t = 0; t < size(); ++t) {
+      shares_[t].range.store(pack_range(chunks_ * t / size(), chunks_ * (t + 1) / size()), std::memory_order_relaxed);
+    }
+    pending_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
+    // Release: a worker that sees the new generation sees the body and its range too.
+    generation_.fetch_add(1, std::memory_order_release);
   }
   start_.notify_all();
-  run_chunks();
-  std::unique_lock<std::mutex> lock(mutex_);
-  done_.wait(lock, [this] { return pending_ == 0; });
+  run_chunks(0);
+  wait(done_, [this] { return pending_.load(std::memory_order_acquire) == 0; });
   body_ = nullptr;
 }
 
-void ThreadPool::worker_loop() {
+void ThreadPool::worker_loop(int thread) {
   std::uint64_t seen = 0;
   for (;;) {
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      start_.wait(lock, [&] { return stopping_ || generation_ != seen; });
-      if (stopping_) return;
-      seen = generation_;
+    wait(start_, [&] {
+      return stopping_.load(std::memory_order_acquire) || generation_.load(std::memory_order_acquire) != seen;
+    });
+    if (stopping_.load(std::memory_order_acquire)) return;
+    seen = generation_.load(std::memory_order_acquire);
+    run_chunks(thread);
+    // Acq_rel: the body's writes are seen by the caller once it sees pending_ reach 0.
+    if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+      // The caller is spinning, or has checked pending_ under mutex_ and is waiting on done_:
+      // taking mutex_ first, the notification cannot fall between the two.
+      { std::lock_guard<std::mutex> lock(mutex_); }
+      done_.notify_one();
     }
-    run_chunks();
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      --pending_;
-    }
-    done_.notify_one();
   }
 }
 

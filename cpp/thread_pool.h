@@ -1,15 +1,27 @@
 // A fixed set of worker threads that split index ranges between them.
 //
 // parallel_for(n, body) calls body(begin, end) on disjoint ranges covering [0, n) and returns
-// when all are done. The calling thread takes part. The ranges are handed out one at a time as
-// threads come free, several per thread, so a thread slowed by denser neighbourhoods or by
-// another process on its core does not hold the others up; which thread runs which range
-// varies, so a body must give each index the same result whatever range it comes in. Threads
-// are created once and bodies are passed by reference (RangeBody), so stepping a school allocates
-// nothing and starts no thread (tests/test_allocations.py counts).
+// when all are done. The calling thread takes part. [0, n) is cut into chunks, many per thread,
+// and each thread has a share of them, contiguous: it runs its own share's chunks from the
+// front, then takes the others' from the back (work stealing), so a thread slowed by denser
+// neighbourhoods or by another process on its core does not hold the others up, and the threads
+// finish within about a chunk of each other. With threads equally fast each runs nearly the
+// same indices loop after loop, its data still in its own core's cache (one school's loops over
+// its fish use the same n and grain). Which thread runs which range still varies, so a body
+// must give each index the same result whatever range it comes in. Threads are created once
+// and bodies are passed by reference (RangeBody), so stepping a school allocates nothing and
+// starts no thread (tests/test_allocations.py counts).
+//
+// Waiting: a thread out of work spins for up to kSpin before it sleeps on a condition
+// variable, both the workers waiting for the next parallel_for and the caller waiting for the
+// workers to finish. On these virtual machines waking a sleeping thread takes tens of
+// microseconds (the futex, and the host waking the idle virtual CPU): two threads took 64 - 81
+// us a parallel_for of empty bodies when they slept between loops, 1 - 4 us when they spun,
+// and a school of 1,000 fish steps in parallel loops about 0.2 ms long (bench/README.md).
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <mutex>
@@ -49,8 +61,18 @@ class ThreadPool {
   void parallel_for(int n, RangeBody body, int grain = 64);
 
  private:
-  void worker_loop();
-  void run_chunks();
+  void worker_loop(int thread);
+  // Runs chunks until none is left: thread `thread`'s share from the front, then the others'
+  // from the back.
+  void run_chunks(int thread);
+  void run_chunk(int chunk) const;
+  // Spins until ready() or kSpin has passed; then sleeps on `wake` until ready(). True once ready.
+  template <class Ready>
+  void wait(std::condition_variable& wake, Ready ready);
+
+  // How long a thread out of work spins before it sleeps: longer than the serial work between a
+  // school's parallel loops, short enough that a thread left idle soon gives its core back.
+  static constexpr std::chrono::microseconds kSpin{2000};
 
   std::vector<std::thread> workers_;
   std::mutex mutex_;
@@ -59,10 +81,17 @@ class ThreadPool {
   const RangeBody* body_ = nullptr;
   int n_ = 0;
   int chunks_ = 0;
-  std::atomic<int> next_chunk_{0};
-  std::uint64_t generation_ = 0;
-  int pending_ = 0;
-  bool stopping_ = false;
+  // Each thread's share of the chunks, [front, back) packed in one word (front low, back high)
+  // so that its owner taking the front and a thief taking the back cannot both take the last
+  // (the caller's is shares_[0]).
+  struct alignas(64) Share {
+    std::atomic<std::uint64_t> range{0};
+  };
+  std::vector<Share> shares_;
+  // Written under mutex_ (so a sleeper cannot miss a change), read by spinners without it.
+  std::atomic<std::uint64_t> generation_{0};
+  std::atomic<int> pending_{0};  // workers still running the current body
+  std::atomic<bool> stopping_{false};
 };
 
 }  // namespace shoal
