@@ -3,6 +3,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 
@@ -25,24 +26,26 @@ constexpr int kGridXDivisions = 4;
 }  // namespace
 
 void fill_snapshot(const std::vector<int>& order, const std::vector<Kinematics>& state,
-                   const std::vector<FishTraits>& traits, Snapshot* snapshot) {
+                   const std::vector<FishTraits>& traits, Snapshot* snapshot, ThreadPool& pool) {
   const int n = int(order.size());
   snapshot->resize(n);
-  for (int s = 0; s < n; ++s) {
-    const Kinematics& k = state[order[s]];
-    snapshot->x[s] = k.position.x;
-    snapshot->y[s] = k.position.y;
-    snapshot->z[s] = k.position.z;
-    float* r = &snapshot->record[std::size_t(kRecordFloats) * s];
-    r[kRecordX] = k.position.x;
-    r[kRecordY] = k.position.y;
-    r[kRecordZ] = k.position.z;
-    r[kRecordHx] = k.heading.x;
-    r[kRecordHy] = k.heading.y;
-    r[kRecordHz] = k.heading.z;
-    r[kRecordLength] = traits[order[s]].length;
-    r[kRecordSpeed] = k.speed;
-  }
+  pool.parallel_for(n, [&](int begin, int end) {
+    for (int s = begin; s < end; ++s) {
+      const Kinematics& k = state[order[s]];
+      snapshot->x[s] = k.position.x;
+      snapshot->y[s] = k.position.y;
+      snapshot->z[s] = k.position.z;
+      float* r = &snapshot->record[std::size_t(kRecordFloats) * s];
+      r[kRecordX] = k.position.x;
+      r[kRecordY] = k.position.y;
+      r[kRecordZ] = k.position.z;
+      r[kRecordHx] = k.heading.x;
+      r[kRecordHy] = k.heading.y;
+      r[kRecordHz] = k.heading.z;
+      r[kRecordLength] = traits[order[s]].length;
+      r[kRecordSpeed] = k.speed;
+    }
+  });
 }
 
 // Lists or a grid. Per fish and substep, lists cost their scan S_l plus a rebuild B shared over
@@ -65,14 +68,14 @@ bool NeighbourLists::update(const std::vector<Kinematics>& state, const std::vec
   if (stale) {
     scanning_ = false;
     short_runs_ = 0;
-  } else if (!moved_beyond_skin(state, drift)) {
+  } else if (!moved_beyond_skin(state, drift, pool)) {
     ++served_;
     if (!scanning_) {
-      fill_snapshot(grid_.order(), state, traits, &snapshot_);
+      fill_snapshot(grid_.order(), state, traits, &snapshot_, pool);
       return false;
     }
     if (served_ < kListsLastAgain) {
-      scan(state, traits, max_length, c);
+      scan(state, traits, max_length, c, pool);
       return false;
     }
     scanning_ = false;  // lists would last again
@@ -85,7 +88,7 @@ bool NeighbourLists::update(const std::vector<Kinematics>& state, const std::vec
   served_ = 1;
   if (scanning_) {
     set_reference(state, mean_position);
-    scan(state, traits, max_length, c);
+    scan(state, traits, max_length, c, pool);
     return false;
   }
   rebuild(state, traits, max_length, c, mean_position, pool);
@@ -101,10 +104,10 @@ float NeighbourLists::set_reference(const std::vector<Kinematics>& state, const 
 }
 
 void NeighbourLists::scan(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits,
-                          float max_length, const Coefficients& c) {
+                          float max_length, const Coefficients& c, ThreadPool& pool) {
   grid_.build(&state[0].position.x, int(sizeof(Kinematics) / sizeof(float)), int(state.size()),
               c.perception_radius * max_length, kGridXDivisions);
-  fill_snapshot(grid_.order(), state, traits, &snapshot_);
+  fill_snapshot(grid_.order(), state, traits, &snapshot_, pool);
   ++scanned_;
 }
 
@@ -118,15 +121,20 @@ void NeighbourLists::adopt_slot_order() {
   grid_.adopt_sorted_order();
 }
 
-bool NeighbourLists::moved_beyond_skin(const std::vector<Kinematics>& state, const glm::vec3& drift) const {
-  bool beyond = false;
-  for (std::size_t i = 0; i < state.size(); ++i) {
-    const glm::vec3 moved = (state[i].position - built_at_[i]) - drift;
-    // The skin less a thousandth of it: far more than the rounding of the distance tests.
-    const float limit = 0.999f * skin_[i];
-    beyond |= !(glm::dot(moved, moved) <= limit * limit);  // NaN rebuilds too
-  }
-  return beyond;
+bool NeighbourLists::moved_beyond_skin(const std::vector<Kinematics>& state, const glm::vec3& drift,
+                                       ThreadPool& pool) const {
+  std::atomic<bool> beyond{false};
+  pool.parallel_for(int(state.size()), [&](int begin, int end) {
+    bool any = false;
+    for (int i = begin; i < end; ++i) {
+      const glm::vec3 moved = (state[i].position - built_at_[i]) - drift;
+      // The skin less a thousandth of it: far more than the rounding of the distance tests.
+      const float limit = 0.999f * skin_[i];
+      any |= !(glm::dot(moved, moved) <= limit * limit);  // NaN rebuilds too
+    }
+    if (any) beyond.store(true, std::memory_order_relaxed);
+  });
+  return beyond.load(std::memory_order_relaxed);
 }
 
 float NeighbourLists::set_skins(const std::vector<Kinematics>& state) {
@@ -174,7 +182,7 @@ void NeighbourLists::rebuild(const std::vector<Kinematics>& state, const std::ve
   // reach spans more cells.
   grid_.build(&state[0].position.x, int(sizeof(Kinematics) / sizeof(float)), n,
               c.perception_radius * max_length + 2.0f * mean_skin, kGridXDivisions);
-  fill_snapshot(grid_.order(), state, traits, &snapshot_);
+  fill_snapshot(grid_.order(), state, traits, &snapshot_, pool);
   slot_skin_.assign(n + kSnapshotPadding, 0.0f);
   for (int s = 0; s < n; ++s) slot_skin_[s] = skin_[grid_.order()[s]];
   const int blocks = (n + kListBlock - 1) / kListBlock;

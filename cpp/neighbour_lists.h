@@ -44,9 +44,10 @@
 
 namespace shoal {
 
-/// Writes the fish's state into `snapshot` in the grid's sorted order (`order`: slot -> fish).
+/// Writes the fish's state into `snapshot` in the grid's sorted order (`order`: slot -> fish),
+/// over the pool's threads.
 void fill_snapshot(const std::vector<int>& order, const std::vector<Kinematics>& state,
-                   const std::vector<FishTraits>& traits, Snapshot* snapshot);
+                   const std::vector<FishTraits>& traits, Snapshot* snapshot, ThreadPool& pool);
 
 /// How wide each fish's skin is: base + t x |its velocity - the school's mean velocity| at the
 /// rebuild, at most `most`, where t is `time` when the root mean square of those velocity
@@ -99,12 +100,12 @@ class NeighbourLists {
  private:
   /// Whether some fish's move since the rebuild, less `drift` (m, the same for all), is longer
   /// than its skin.
-  bool moved_beyond_skin(const std::vector<Kinematics>& state, const glm::vec3& drift) const;
+  bool moved_beyond_skin(const std::vector<Kinematics>& state, const glm::vec3& drift, ThreadPool& pool) const;
   void rebuild(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits, float max_length,
                const Coefficients& c, const glm::dvec3& mean_position, ThreadPool& pool);
   /// The grid alone, cells as wide as the longest perception radius, and the snapshot in its order.
   void scan(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits, float max_length,
-            const Coefficients& c);
+            const Coefficients& c, ThreadPool& pool);
   /// Takes the fish's positions, their mean (m) and their skins now as those the rebuild test is
   /// against; returns the mean skin (m).
   float set_reference(const std::vector<Kinematics>& state, const glm::dvec3& mean_position);

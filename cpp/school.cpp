@@ -172,15 +172,31 @@ void School::build_probe(float cell_size) const {
   static_assert(offsetof(Kinematics, position) == 0 && sizeof(Kinematics) % sizeof(float) == 0,
                 "the grid reads positions straight out of the state");
   probe_grid_.build(&state_[0].position.x, int(sizeof(Kinematics) / sizeof(float)), count(), cell_size);
-  fill_snapshot(probe_grid_.order(), state_, traits_, &probe_snapshot_);
+  fill_snapshot(probe_grid_.order(), state_, traits_, &probe_snapshot_, *pool_);
 }
 
 glm::dvec3 School::mean_position() const {
-  // Summed in double, in the order the fish are stored (set by the list rebuilds, never by the
-  // threads): the same centre whatever the thread count.
+  // Summed in double over the threads, in blocks of kSumBlock fish in the order they are stored
+  // (set by the list rebuilds, never by the threads), and the blocks' sums in turn: the same
+  // centre whatever the thread count.
+  constexpr int kSumBlock = 1024;
+  const int n = count();
+  const int blocks = (n + kSumBlock - 1) / kSumBlock;
+  block_sums_.resize(blocks);
+  pool_->parallel_for(
+      blocks,
+      [&](int b0, int b1) {
+        for (int b = b0; b < b1; ++b) {
+          glm::dvec3 sum(0.0);
+          const int end = std::min(n, (b + 1) * kSumBlock);
+          for (int i = b * kSumBlock; i < end; ++i) sum += glm::dvec3(state_[i].position);
+          block_sums_[b] = sum;
+        }
+      },
+      1);
   glm::dvec3 sum(0.0);
-  for (const Kinematics& k : state_) sum += glm::dvec3(k.position);
-  return sum / double(count());
+  for (const glm::dvec3& s : block_sums_) sum += s;
+  return sum / double(n);
 }
 
 SchoolExtent School::extent(const glm::dvec3& mean_position) const {
@@ -291,21 +307,22 @@ const NavigationField* School::navigation_for(const glm::vec3& target, const glm
 }
 
 void School::renumber(const std::vector<int>& order) {
-  const int n = count();
-  for (int k = 0; k < n; ++k) {
-    const int from = order[k];
-    next_[k] = state_[from];
-    spare_traits_[k] = traits_[from];
-    spare_start_[k] = step_start_[from];
-    spare_keys_[k] = wander_keys_[from];
-    spare_fish_[k] = fish_[from];
-  }
+  pool_->parallel_for(count(), [&](int begin, int end) {
+    for (int k = begin; k < end; ++k) {
+      const int from = order[k];
+      next_[k] = state_[from];
+      spare_traits_[k] = traits_[from];
+      spare_start_[k] = step_start_[from];
+      spare_keys_[k] = wander_keys_[from];
+      spare_fish_[k] = fish_[from];
+      stored_[fish_[from]] = k;
+    }
+  });
   state_.swap(next_);
   traits_.swap(spare_traits_);
   step_start_.swap(spare_start_);
   wander_keys_.swap(spare_keys_);
   fish_.swap(spare_fish_);
-  for (int k = 0; k < n; ++k) stored_[fish_[k]] = k;
 }
 
 void School::substep(float dt) {
@@ -338,7 +355,7 @@ void School::substep(float dt) {
   const float smoothing = c_.turn_smoothing > 0.0f ? 1.0f - std::exp(-dt / c_.turn_smoothing) : 1.0f;
   const std::uint64_t counter = 4 * substep_;
   const bool wander = c_.wander > 0.0f;
-  const bool constrained = surroundings_.obstacles || surroundings_.container || !surroundings_.predators.empty();
+  const bool constrained = moves_constrained();
   // Slot -> fish: the identity while the lists last (the fish are stored in slot order), the
   // grid's order while the lists' update scans it instead (neighbour_lists.h).
   const std::vector<int>& order = lists_.order();
@@ -379,7 +396,11 @@ void School::step(double dt_s) {
   }
   const int pieces = int(std::ceil(dt_s / params_.max_substep - 1e-9));
   const float dt = float(dt_s / pieces);
-  for (int i = 0; i < count(); ++i) step_start_[i] = state_[i].position;
+  if (moves_constrained()) {  // what constrain_move keeps each fish's move from
+    pool_->parallel_for(count(), [&](int begin, int end) {
+      for (int i = begin; i < end; ++i) step_start_[i] = state_[i].position;
+    });
+  }
   for (int p = 0; p < pieces; ++p) substep(dt);
   time_s_ += dt_s;
 }

@@ -128,6 +128,11 @@ class School {
   void build_probe(float cell_size) const;
   // The mean of the fish's positions (m), and the school's centre and size from it.
   glm::dvec3 mean_position() const;
+  // Whether the fish's moves are kept clear of something (obstacles, a container, predators):
+  // then each substep's constrain_move, from where the fish were when step() began.
+  bool moves_constrained() const {
+    return surroundings_.obstacles || surroundings_.container || !surroundings_.predators.empty();
+  }
   SchoolExtent extent(const glm::dvec3& mean_position) const;
   // The goal's direction from the school's centre, and how far ahead fish look along it (m).
   glm::vec3 goal_heading(const glm::vec3& centre, float* reach_m, glm::vec3* target_m) const;
@@ -151,7 +156,7 @@ class School {
   std::vector<FishTraits> traits_;
   std::vector<Kinematics> state_;
   std::vector<Kinematics> next_;
-  std::vector<glm::vec3> step_start_;  // m, each fish's position when step() began
+  std::vector<glm::vec3> step_start_;  // m, each fish's position when step() began (if moves_constrained())
   std::vector<std::uint64_t> wander_keys_;  // each fish's heading-noise stream key (random.h)
   // Room for renumbering without allocating (next_ serves for the state).
   std::vector<int> spare_fish_;
@@ -164,6 +169,7 @@ class School {
   std::uint64_t substep_ = 0;
   NeighbourLists lists_;                       // what the step senses through
   std::vector<NeighbourSums> senses_;          // per slot of lists_, for the substep under way
+  mutable std::vector<glm::dvec3> block_sums_;  // mean_position()'s, per block of fish
   mutable UniformGrid probe_grid_;             // for steering() and neighbours(): never the step's
   mutable Snapshot probe_snapshot_;
   Surroundings surroundings_;
