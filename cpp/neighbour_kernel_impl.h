@@ -97,11 +97,14 @@ struct Scratch {
 //
 // Fish i's axis is p1 + s d1 (from its reference point), fish j's r + p2 + t d2, s and t in [0, 1].
 // What depends on the headings and lengths alone (AxisPair) is shared by the two positions
-// tried, now and kLookAhead on.
+// tried, now and kLookAhead on, the reciprocals of a, e and denom too: the divider is what
+// bounds this loop (llvm-mca, znver3: eight divisions of four pairs took 82 of its cycles), and
+// 1 / a and 1 / e come from one division, e / (a e) and a / (a e).
 struct AxisPair {
   D4 p1[3], d1[3];  // fish i's snout and axis, from its reference point
   D4 p2[3], d2[3];  // fish j's, from its own
-  D4 a, e, b, denom;
+  D4 a, e, b;
+  D4 inv_a, inv_e, inv_denom;  // inv_denom infinite for parallel axes (not skew)
   MD4 skew;  // not parallel: the infinite lines' closest points are defined
 };
 inline AxisPair axis_pair(const D4 hi[3], D4 li, const D4 hj[3], D4 lj) {
@@ -117,8 +120,13 @@ inline AxisPair axis_pair(const D4 hi[3], D4 li, const D4 hj[3], D4 lj) {
   q.a = li * li;
   q.e = lj * lj;
   q.b = (q.d1[0] * q.d2[0] + q.d1[1] * q.d2[1]) + q.d1[2] * q.d2[2];
-  q.denom = q.a * q.e - q.b * q.b;  // >= 0; 0 when parallel
-  q.skew = q.denom > splat_d(1e-12) * q.a * q.e;
+  const D4 ae = q.a * q.e;
+  const D4 denom = ae - q.b * q.b;  // >= 0; 0 when parallel
+  q.skew = denom > splat_d(1e-12) * ae;
+  const D4 inv_ae = splat_d(1.0) / ae;
+  q.inv_a = q.e * inv_ae;
+  q.inv_e = q.a * inv_ae;
+  q.inv_denom = splat_d(1.0) / denom;
   return q;
 }
 // r = x_j - x_i. Returns the vector from fish i's closest point to fish j's, and s, how far
@@ -134,9 +142,9 @@ inline AxisGap axis_gap(const AxisPair& q, D4 rx, D4 ry, D4 rz) {
   const D4 f = (q.d2[0] * wx + q.d2[1] * wy) + q.d2[2] * wz;
   // s for t clamped to either end, -c / a at t = 0 and (b - c) / a at t = 1, taken before t is
   // known: beside the chain of two divisions that finds t, not after it.
-  const D4 s_at_0 = clamp01(-c / q.a), s_at_1 = clamp01((q.b - c) / q.a);
-  D4 s = select(q.skew, clamp01((q.b * f - c * q.e) / q.denom), zero);
-  D4 t = (q.b * s + f) / q.e;
+  const D4 s_at_0 = clamp01(-c * q.inv_a), s_at_1 = clamp01((q.b - c) * q.inv_a);
+  D4 s = select(q.skew, clamp01((q.b * f - c * q.e) * q.inv_denom), zero);
+  D4 t = (q.b * s + f) * q.inv_e;
   const MD4 below = t < zero;
   const MD4 above = and_not(t > one, below);
   s = select(below, s_at_0, select(above, s_at_1, s));
@@ -198,11 +206,11 @@ inline void contacts(Contacts& k, NeighbourSums* out) {
     const F8 g = min(g_now, sqrt((lx * lx + ly * ly) + lz * lz));
     // Axes that touch exactly have no gap direction; push along the centres' line instead.
     const M8 apart = g_now > splat(1e-6f) * personal;
-    // (The operands chosen before dividing: the same quotients with half the divisions.)
-    const F8 length = select(apart, g_now, load(k.c[kCd] + q));
-    const F8 ax = select(apart, gx, load(k.c[kCx] + q)) / length;
-    const F8 ay = select(apart, gy, load(k.c[kCy] + q)) / length;
-    const F8 az = select(apart, gz, load(k.c[kCz] + q)) / length;
+    // (The operands chosen before dividing, and one reciprocal for the three.)
+    const F8 inv_length = one / select(apart, g_now, load(k.c[kCd] + q));
+    const F8 ax = select(apart, gx, load(k.c[kCx] + q)) * inv_length;
+    const F8 ay = select(apart, gy, load(k.c[kCy] + q)) * inv_length;
+    const F8 az = select(apart, gz, load(k.c[kCz] + q)) * inv_length;
     const F8 depth = one - g / personal;
     const F8 push_x = -ax * depth, push_y = -ay * depth, push_z = -az * depth;
     // A fish turns about its reference point, so turning away from a contact behind that
@@ -211,7 +219,7 @@ inline void contacts(Contacts& k, NeighbourSums* out) {
     // part along the body (speed up, slow down); the neighbour, whose front is the part in
     // contact, does the turning.
     const F8 along_push = (push_x * hx + push_y * hy) + push_z * hz;
-    const F8 w = (load(k.gap[kGahead] + q) + splat(0.1f)) / splat(0.2f);
+    const F8 w = (load(k.gap[kGahead] + q) + splat(0.1f)) * splat(5.0f);  // over 0.2
     const F8 across_weight = select(w < zero, zero, select(one < w, one, w));
     // Outside personal space nothing is added: +0 added to a sum that starts at +0 changes
     // no bit.
