@@ -87,7 +87,7 @@ bool NeighbourLists::update(const std::vector<Kinematics>& state, const std::vec
   rule_ = skin;
   served_ = 1;
   if (scanning_) {
-    set_reference(state, mean_position);
+    set_reference(state, mean_position, pool);
     scan(state, traits, max_length, c, pool);
     return false;
   }
@@ -95,10 +95,13 @@ bool NeighbourLists::update(const std::vector<Kinematics>& state, const std::vec
   return true;
 }
 
-float NeighbourLists::set_reference(const std::vector<Kinematics>& state, const glm::dvec3& mean_position) {
-  const float mean_skin = set_skins(state);
+float NeighbourLists::set_reference(const std::vector<Kinematics>& state, const glm::dvec3& mean_position,
+                                    ThreadPool& pool) {
+  const float mean_skin = set_skins(state, pool);
   built_at_.resize(state.size());
-  for (std::size_t i = 0; i < state.size(); ++i) built_at_[i] = state[i].position;
+  pool.parallel_for(int(state.size()), [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) built_at_[i] = state[i].position;
+  });
   built_mean_ = mean_position;
   return mean_skin;
 }
@@ -106,18 +109,19 @@ float NeighbourLists::set_reference(const std::vector<Kinematics>& state, const 
 void NeighbourLists::scan(const std::vector<Kinematics>& state, const std::vector<FishTraits>& traits,
                           float max_length, const Coefficients& c, ThreadPool& pool) {
   grid_.build(&state[0].position.x, int(sizeof(Kinematics) / sizeof(float)), int(state.size()),
-              c.perception_radius * max_length, kGridXDivisions);
+              c.perception_radius * max_length, kGridXDivisions, &pool);
   fill_snapshot(grid_.order(), state, traits, &snapshot_, pool);
   ++scanned_;
 }
 
-void NeighbourLists::adopt_slot_order() {
+void NeighbourLists::adopt_slot_order(ThreadPool& pool) {
   // The rebuild's positions and skins, now by slot: the snapshot holds the one, slot_skin_ the other.
-  const int n = int(built_at_.size());
-  for (int s = 0; s < n; ++s) {
-    built_at_[s] = glm::vec3(snapshot_.x[s], snapshot_.y[s], snapshot_.z[s]);
-    skin_[s] = slot_skin_[s];
-  }
+  pool.parallel_for(int(built_at_.size()), [&](int begin, int end) {
+    for (int s = begin; s < end; ++s) {
+      built_at_[s] = glm::vec3(snapshot_.x[s], snapshot_.y[s], snapshot_.z[s]);
+      skin_[s] = slot_skin_[s];
+    }
+  });
   grid_.adopt_sorted_order();
 }
 
@@ -137,20 +141,20 @@ bool NeighbourLists::moved_beyond_skin(const std::vector<Kinematics>& state, con
   return beyond.load(std::memory_order_relaxed);
 }
 
-float NeighbourLists::set_skins(const std::vector<Kinematics>& state) {
+float NeighbourLists::set_skins(const std::vector<Kinematics>& state, ThreadPool& pool) {
   const int n = int(state.size());
   skin_.resize(n);
   max_skin_ = 0.0f;
-  glm::dvec3 velocity_sum(0.0);
-  for (int i = 0; i < n; ++i) velocity_sum += glm::dvec3(state[i].speed * state[i].heading);
+  // (The sums in double, over the threads in fixed blocks: the same whatever the thread count.)
+  const glm::dvec3 velocity_sum =
+      ordered_sum(pool, n, &vector_sums_, [&](int i) { return glm::dvec3(state[i].speed * state[i].heading); });
   const glm::vec3 mean_velocity = n > 0 ? glm::vec3(velocity_sum / double(n)) : glm::vec3(0.0f);
   // Each fish's velocity difference, held in skin_ until the time it is taken over is known.
-  double spread2 = 0.0;  // m^2/s^2
-  for (int i = 0; i < n; ++i) {
+  const double spread2 = ordered_sum(pool, n, &scalar_sums_, [&](int i) {  // m^2/s^2
     const glm::vec3 d = state[i].speed * state[i].heading - mean_velocity;
-    spread2 += double(glm::dot(d, d));
     skin_[i] = glm::length(d);
-  }
+    return double(glm::dot(d, d));
+  });
   // The best skin s balances reading longer lists against rebuilding more often. Per substep
   // the lists cost about a N0 (1 + 6 s / R) (entries grow with the shell, s << R) and the
   // rebuilds b v / s (v: how fast the distances change, so a rebuild every s / v); the sum is
@@ -163,13 +167,12 @@ float NeighbourLists::set_skins(const std::vector<Kinematics>& state) {
   // default (polarized) school unchanged.
   const double spread = n > 0 ? std::sqrt(spread2 / n) : 0.0;
   const float time = float(rule_.time * std::sqrt(rule_.typical / std::max(spread, 0.25 * rule_.typical)));
-  double sum = 0.0;
-  for (int i = 0; i < n; ++i) {
+  const double sum = ordered_sum(pool, n, &scalar_sums_, [&](int i) {
     const float s = rule_.base + time * skin_[i];
     skin_[i] = s >= rule_.base ? std::min(s, rule_.most) : rule_.base;  // NaN: the base
-    max_skin_ = std::max(max_skin_, skin_[i]);
-    sum += skin_[i];
-  }
+    return double(skin_[i]);
+  });
+  for (int i = 0; i < n; ++i) max_skin_ = std::max(max_skin_, skin_[i]);
   return n > 0 ? float(sum / n) : 0.0f;
 }
 
@@ -177,14 +180,16 @@ void NeighbourLists::rebuild(const std::vector<Kinematics>& state, const std::ve
                              float max_length, const Coefficients& c, const glm::dvec3& mean_position,
                              ThreadPool& pool) {
   const int n = int(state.size());
-  const float mean_skin = set_reference(state, mean_position);
+  const float mean_skin = set_reference(state, mean_position, pool);
   // Grid cells as wide as a typical list's reach, R_max + 2 mean skin: the few fast fish's wider
   // reach spans more cells.
   grid_.build(&state[0].position.x, int(sizeof(Kinematics) / sizeof(float)), n,
-              c.perception_radius * max_length + 2.0f * mean_skin, kGridXDivisions);
+              c.perception_radius * max_length + 2.0f * mean_skin, kGridXDivisions, &pool);
   fill_snapshot(grid_.order(), state, traits, &snapshot_, pool);
   slot_skin_.assign(n + kSnapshotPadding, 0.0f);
-  for (int s = 0; s < n; ++s) slot_skin_[s] = skin_[grid_.order()[s]];
+  pool.parallel_for(n, [&](int begin, int end) {
+    for (int s = begin; s < end; ++s) slot_skin_[s] = skin_[grid_.order()[s]];
+  });
   const int blocks = (n + kListBlock - 1) / kListBlock;
   blocks_.resize(blocks);
   block_data_.resize(blocks);

@@ -83,7 +83,7 @@ class NeighbourLists {
               const SkinRule& skin, const Coefficients& c, const glm::dvec3& mean_position, ThreadPool& pool);
   /// After a rebuild, the caller has put its fish in slot order (fish s is the one in slot s):
   /// order() becomes the identity, and the lists go on with the fish so numbered.
-  void adopt_slot_order();
+  void adopt_slot_order(ThreadPool& pool);
   /// The next update rebuilds (after fish were moved from outside the step).
   void invalidate() { valid_ = false; }
 
@@ -108,9 +108,9 @@ class NeighbourLists {
             const Coefficients& c, ThreadPool& pool);
   /// Takes the fish's positions, their mean (m) and their skins now as those the rebuild test is
   /// against; returns the mean skin (m).
-  float set_reference(const std::vector<Kinematics>& state, const glm::dvec3& mean_position);
+  float set_reference(const std::vector<Kinematics>& state, const glm::dvec3& mean_position, ThreadPool& pool);
   /// Each fish's skin by the rule, and the widest; returns the mean (m).
-  float set_skins(const std::vector<Kinematics>& state);
+  float set_skins(const std::vector<Kinematics>& state, ThreadPool& pool);
   void build_block(int block, const Coefficients& c);
 
   UniformGrid grid_;
@@ -123,6 +123,8 @@ class NeighbourLists {
   std::vector<float> skin_;             // per fish, m: its skin at the last rebuild
   std::vector<float> slot_skin_;        // the same in slot order, padded for the kernel
   float max_skin_ = 0.0f;               // m
+  std::vector<glm::dvec3> vector_sums_;  // set_skins' scratch for ordered_sum
+  std::vector<double> scalar_sums_;
   SkinRule rule_;
   bool valid_ = false;
   bool scanning_ = false;    // sensing from the grid: the lists would be short-lived

@@ -171,32 +171,17 @@ void School::spawn() {
 void School::build_probe(float cell_size) const {
   static_assert(offsetof(Kinematics, position) == 0 && sizeof(Kinematics) % sizeof(float) == 0,
                 "the grid reads positions straight out of the state");
-  probe_grid_.build(&state_[0].position.x, int(sizeof(Kinematics) / sizeof(float)), count(), cell_size);
+  probe_grid_.build(&state_[0].position.x, int(sizeof(Kinematics) / sizeof(float)), count(), cell_size, 1,
+                    pool_.get());
   fill_snapshot(probe_grid_.order(), state_, traits_, &probe_snapshot_, *pool_);
 }
 
 glm::dvec3 School::mean_position() const {
-  // Summed in double over the threads, in blocks of kSumBlock fish in the order they are stored
-  // (set by the list rebuilds, never by the threads), and the blocks' sums in turn: the same
-  // centre whatever the thread count.
-  constexpr int kSumBlock = 1024;
-  const int n = count();
-  const int blocks = (n + kSumBlock - 1) / kSumBlock;
-  block_sums_.resize(blocks);
-  pool_->parallel_for(
-      blocks,
-      [&](int b0, int b1) {
-        for (int b = b0; b < b1; ++b) {
-          glm::dvec3 sum(0.0);
-          const int end = std::min(n, (b + 1) * kSumBlock);
-          for (int i = b * kSumBlock; i < end; ++i) sum += glm::dvec3(state_[i].position);
-          block_sums_[b] = sum;
-        }
-      },
-      1);
-  glm::dvec3 sum(0.0);
-  for (const glm::dvec3& s : block_sums_) sum += s;
-  return sum / double(n);
+  // Summed in double over the threads in the order the fish are stored (set by the list
+  // rebuilds, never by the threads): the same centre whatever the thread count.
+  const glm::dvec3 sum =
+      ordered_sum(*pool_, count(), &block_sums_, [&](int i) { return glm::dvec3(state_[i].position); });
+  return sum / double(count());
 }
 
 SchoolExtent School::extent(const glm::dvec3& mean_position) const {
@@ -344,7 +329,7 @@ void School::substep(float dt) {
                              c_.perception_radius * max_length_}, c_,
                     mean, *pool_)) {
     renumber(lists_.order());
-    lists_.adopt_slot_order();
+    lists_.adopt_slot_order(*pool_);
   }
   senses_.resize(count());
   const SchoolExtent school = extent(mean);

@@ -94,4 +94,28 @@ class ThreadPool {
   std::atomic<bool> stopping_{false};
 };
 
+/// Sums term(i) over [0, n) in blocks of kOrderedSumBlock indices, each summed in turn by
+/// some thread into block_sums, then the blocks' sums in turn: the same bits whatever the thread
+/// count. block_sums is the caller's scratch (resized; allocates only when n grows).
+constexpr int kOrderedSumBlock = 1024;
+template <class T, class Term>
+T ordered_sum(ThreadPool& pool, int n, std::vector<T>* block_sums, Term term) {
+  const int blocks = (n + kOrderedSumBlock - 1) / kOrderedSumBlock;
+  block_sums->resize(blocks);
+  pool.parallel_for(
+      blocks,
+      [&](int b0, int b1) {
+        for (int b = b0; b < b1; ++b) {
+          T sum{};
+          const int end = n < (b + 1) * kOrderedSumBlock ? n : (b + 1) * kOrderedSumBlock;
+          for (int i = b * kOrderedSumBlock; i < end; ++i) sum += term(i);
+          (*block_sums)[b] = sum;
+        }
+      },
+      1);
+  T sum{};
+  for (const T& s : *block_sums) sum += s;
+  return sum;
+}
+
 }  // namespace shoal

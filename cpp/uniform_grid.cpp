@@ -26,23 +26,58 @@ GridView UniformGrid::view() const {
   return g;
 }
 
-void UniformGrid::build(const float* xyz, int stride, int count, float cell_size, int x_divisions) {
+namespace {
+// Runs body(begin, end) over [0, n): over the pool's threads if there is one.
+template <class Body>
+void for_ranges(ThreadPool* pool, int n, Body body) {
+  if (pool != nullptr) {
+    pool->parallel_for(n, body);
+  } else if (n > 0) {
+    body(0, n);
+  }
+}
+// Points a block of the bounding box's pass.
+constexpr int kBoundsBlock = 4096;
+}  // namespace
+
+void UniformGrid::build(const float* xyz, int stride, int count, float cell_size, int x_divisions,
+                        ThreadPool* pool) {
   inverse_cell_size_[0] = float(x_divisions) / cell_size;
   inverse_cell_size_[1] = inverse_cell_size_[2] = 1.0f / cell_size;
   const std::int64_t budget = cell_budget(count);
   if (cell_start_.capacity() < std::size_t(budget) + 1) cell_start_.reserve(std::size_t(budget) + 1);
 
-  // Bounding box; the cell coordinate is monotone, so its cells are the extreme cells.
+  // Bounding box, block by block and then the blocks' (a minimum is the same in any order); the
+  // cell coordinate is monotone, so its cells are the extreme cells.
+  const int blocks = (count + kBoundsBlock - 1) / kBoundsBlock;
+  block_bounds_.resize(std::size_t(6) * blocks);
+  for_ranges(pool, blocks, [&](int b0, int b1) {
+    for (int b = b0; b < b1; ++b) {
+      float* lo = &block_bounds_[std::size_t(6) * b];
+      float* hi = lo + 3;
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::numeric_limits<float>::infinity();
+        hi[a] = -std::numeric_limits<float>::infinity();
+      }
+      const int end = std::min(count, (b + 1) * kBoundsBlock);
+      for (int i = b * kBoundsBlock; i < end; ++i) {
+        const float* p = xyz + std::size_t(stride) * i;
+        for (int a = 0; a < 3; ++a) {
+          lo[a] = p[a] < lo[a] ? p[a] : lo[a];
+          hi[a] = p[a] > hi[a] ? p[a] : hi[a];
+        }
+      }
+    }
+  });
   float lo[3], hi[3];
   for (int a = 0; a < 3; ++a) {
     lo[a] = std::numeric_limits<float>::infinity();
     hi[a] = -std::numeric_limits<float>::infinity();
   }
-  for (int i = 0; i < count; ++i) {
-    const float* p = xyz + std::size_t(stride) * i;
+  for (int b = 0; b < blocks; ++b) {
     for (int a = 0; a < 3; ++a) {
-      lo[a] = p[a] < lo[a] ? p[a] : lo[a];
-      hi[a] = p[a] > hi[a] ? p[a] : hi[a];
+      lo[a] = block_bounds_[6 * b + a] < lo[a] ? block_bounds_[6 * b + a] : lo[a];
+      hi[a] = block_bounds_[6 * b + 3 + a] > hi[a] ? block_bounds_[6 * b + 3 + a] : hi[a];
     }
   }
   double cells = 1.0;
@@ -69,14 +104,15 @@ void UniformGrid::build(const float* xyz, int stride, int count, float cell_size
   order_.resize(count);
   cell_start_.assign(std::size_t(cell_count) + 1, 0);
   const GridView g = view();
-  for (int i = 0; i < count; ++i) {
-    const float* p = xyz + std::size_t(stride) * i;
-    const int c = grid_cell_index(g, grid_cell_coordinate(p[0], origin_[0], inverse_cell_size_[0]),
-                                  grid_cell_coordinate(p[1], origin_[1], inverse_cell_size_[1]),
-                                  grid_cell_coordinate(p[2], origin_[2], inverse_cell_size_[2]));
-    cell_of_point_[i] = c;
-    ++cell_start_[c + 1];
-  }
+  for_ranges(pool, count, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) {
+      const float* p = xyz + std::size_t(stride) * i;
+      cell_of_point_[i] = grid_cell_index(g, grid_cell_coordinate(p[0], origin_[0], inverse_cell_size_[0]),
+                                          grid_cell_coordinate(p[1], origin_[1], inverse_cell_size_[1]),
+                                          grid_cell_coordinate(p[2], origin_[2], inverse_cell_size_[2]));
+    }
+  });
+  for (int i = 0; i < count; ++i) ++cell_start_[cell_of_point_[i] + 1];
   for (int c = 0; c < cell_count; ++c) cell_start_[c + 1] += cell_start_[c];
   // Scatter in increasing point index, so each cell's points stay in index order.
   // cell_start_[c] is the insertion cursor, restored afterwards.

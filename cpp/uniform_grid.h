@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "grid_view.h"
+#include "thread_pool.h"
 
 namespace shoal {
 
@@ -22,7 +23,10 @@ class UniformGrid {
  public:
   /// Sorts `count` points into cells of side `cell_size` (m) along y and z and cell_size /
   /// x_divisions along x. Point i's coordinates are xyz[stride * i + 0, 1, 2] (m).
-  void build(const float* xyz, int stride, int count, float cell_size, int x_divisions = 1);
+  /// With a pool, the passes over the points that need no order (the bounding box, each
+  /// point's cell) run over its threads: the same grid.
+  void build(const float* xyz, int stride, int count, float cell_size, int x_divisions = 1,
+             ThreadPool* pool = nullptr);
 
   /// Sorted position -> original point index.
   const std::vector<int>& order() const { return order_; }
@@ -46,6 +50,7 @@ class UniformGrid {
   float origin_[3] = {0.0f, 0.0f, 0.0f};
   bool periodic_ = false;
   std::vector<int> cell_of_point_;  // per original point, while building
+  std::vector<float> block_bounds_;  // per block of points, while building: lo x y z, hi x y z
   std::vector<int> cell_start_;     // cells + 1 prefix sums
   std::vector<int> order_;
 };
