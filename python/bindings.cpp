@@ -530,7 +530,9 @@ void bind_school(py::module_& m) {
           }),
           py::arg("params"), py::arg("threads") = 0, py::arg("obstacles") = py::none(), py::arg("container") = py::none(),
           "Spawns the school (outside obstacles, inside the container). threads <= 0 uses every hardware "
-          "thread; results do not depend on it.");
+          "thread; results do not depend on it. Between steps the threads spin for up to 2 ms before they "
+          "sleep (waking a sleeping thread costs more than a small school's step): when several schools or "
+          "processes step at once, give each a share of the cores.");
   cls.def("set_obstacles", [](School& s, const py::object& mesh) { s.set_obstacles(mesh_or_null(mesh, "obstacles")); },
           py::arg("obstacles"), "Obstacles (a shoal.Obstacles) the fish stay outside of, or None.");
   cls.def("set_container", [](School& s, const py::object& mesh) { s.set_container(mesh_or_null(mesh, "container")); },
