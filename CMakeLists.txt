@@ -37,7 +37,10 @@ add_library(shoal_core STATIC
 )
 target_include_directories(shoal_core PUBLIC cpp)
 target_link_libraries(shoal_core PUBLIC glm::glm)
-set_target_properties(shoal_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Hidden: the module is the only thing linking the core, so its calls into the core are direct,
+# not through the PLT (a call to School::set_lane per fish and substep was an indirect jump).
+set_target_properties(shoal_core PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden
+                                            VISIBILITY_INLINES_HIDDEN ON)
 find_package(Threads REQUIRED)
 target_link_libraries(shoal_core PUBLIC Threads::Threads)
 # Determinism: no fused multiply-add contraction, so the compiler cannot change results
