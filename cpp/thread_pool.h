@@ -66,7 +66,7 @@ class ThreadPool {
   // from the back.
   void run_chunks(int thread);
   void run_chunk(int chunk) const;
-  // Spins until ready() or kSpin has passed; then sleeps on `wake` until ready(). True once ready.
+  // Returns once ready(): spins until it is or kSpin has passed, then sleeps on `wake`.
   template <class Ready>
   void wait(std::condition_variable& wake, Ready ready);
 
@@ -88,7 +88,9 @@ class ThreadPool {
     std::atomic<std::uint64_t> range{0};
   };
   std::vector<Share> shares_;
-  // Written under mutex_ (so a sleeper cannot miss a change), read by spinners without it.
+  // generation_ and stopping_ are written under mutex_, and the last worker to bring pending_ to
+  // 0 takes mutex_ before notifying: a thread checking under mutex_ before it sleeps cannot miss
+  // the change. Spinners read all three without it.
   std::atomic<std::uint64_t> generation_{0};
   std::atomic<int> pending_{0};  // workers still running the current body
   std::atomic<bool> stopping_{false};
