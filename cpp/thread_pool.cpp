@@ -1,7 +1,12 @@
 #include "thread_pool.h"
 
+#include <mutex>
+
 #if defined(__x86_64__) || defined(_M_X64)
 #include <immintrin.h>
+#endif
+#if defined(__unix__) || defined(__APPLE__)
+#include <pthread.h>
 #endif
 
 namespace shoal {
@@ -18,9 +23,20 @@ inline void cpu_relax() {
   _mm_pause();
 #endif
 }
+
+// How many times this process is a fork's child: counted by a handler run in the child.
+std::atomic<unsigned> g_forks{0};
+void count_fork() { g_forks.fetch_add(1, std::memory_order_relaxed); }
+unsigned watch_forks() {
+#if defined(__unix__) || defined(__APPLE__)
+  static std::once_flag once;
+  std::call_once(once, [] { pthread_atfork(nullptr, nullptr, count_fork); });
+#endif
+  return g_forks.load(std::memory_order_relaxed);
+}
 }  // namespace
 
-ThreadPool::ThreadPool(int threads) {
+ThreadPool::ThreadPool(int threads) : forks_at_start_(watch_forks()) {
   if (threads <= 0) threads = static_cast<int>(std::thread::hardware_concurrency());
   if (threads <= 0) threads = 1;
   shares_ = std::vector<Share>(threads);
@@ -28,13 +44,22 @@ ThreadPool::ThreadPool(int threads) {
 }
 
 ThreadPool::~ThreadPool() {
+  if (forked()) {
+    // The workers are the parent's; joining them, or destroying a mutex or condition variable
+    // they held or waited on, could block for ever. A forked child leaves them (a few bytes).
+    new std::vector<std::thread>(std::move(workers_));
+    sync_.release();
+    return;
+  }
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(sync_->mutex);
     stopping_.store(true, std::memory_order_release);
   }
-  start_.notify_all();
+  sync_->start.notify_all();
   for (std::thread& t : workers_) t.join();
 }
+
+bool ThreadPool::forked() const { return g_forks.load(std::memory_order_relaxed) != forks_at_start_; }
 
 template <class Ready>
 void ThreadPool::wait(std::condition_variable& wake, Ready ready) {
@@ -46,8 +71,9 @@ void ThreadPool::wait(std::condition_variable& wake, Ready ready) {
     }
     if (std::chrono::steady_clock::now() >= until) break;
   }
-  // Whoever makes ready() true does so under mutex_ or takes it before notifying: no lost wake-up.
-  std::unique_lock<std::mutex> lock(mutex_);
+  // Whoever makes ready() true does so under the mutex or takes it before notifying: no lost
+  // wake-up.
+  std::unique_lock<std::mutex> lock(sync_->mutex);
   wake.wait(lock, ready);
 }
 
@@ -95,12 +121,12 @@ void ThreadPool::run_chunks(int thread) {
 }
 
 void ThreadPool::parallel_for(int n, RangeBody body, int grain) {
-  if (workers_.empty() || n < 2) {
+  if (workers_.empty() || n < 2 || forked()) {
     if (n > 0) body(0, n);
     return;
   }
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(sync_->mutex);
     body_ = &body;
     n_ = n;
     const int by_size = grain > 1 ? (n + grain - 1) / grain : n;
@@ -112,16 +138,16 @@ void ThreadPool::parallel_for(int n, RangeBody body, int grain) {
     // Release: a worker that sees the new generation sees the body and its range too.
     generation_.fetch_add(1, std::memory_order_release);
   }
-  start_.notify_all();
+  sync_->start.notify_all();
   run_chunks(0);
-  wait(done_, [this] { return pending_.load(std::memory_order_acquire) == 0; });
+  wait(sync_->done, [this] { return pending_.load(std::memory_order_acquire) == 0; });
   body_ = nullptr;
 }
 
 void ThreadPool::worker_loop(int thread) {
   std::uint64_t seen = 0;
   for (;;) {
-    wait(start_, [&] {
+    wait(sync_->start, [&] {
       return stopping_.load(std::memory_order_acquire) || generation_.load(std::memory_order_acquire) != seen;
     });
     if (stopping_.load(std::memory_order_acquire)) return;
@@ -129,10 +155,10 @@ void ThreadPool::worker_loop(int thread) {
     run_chunks(thread);
     // Acq_rel: the body's writes are seen by the caller once it sees pending_ reach 0.
     if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
-      // The caller is spinning, or has checked pending_ under mutex_ and is waiting on done_:
-      // taking mutex_ first, the notification cannot fall between the two.
-      { std::lock_guard<std::mutex> lock(mutex_); }
-      done_.notify_one();
+      // The caller is spinning, or has checked pending_ under the mutex and is waiting on done:
+      // taking the mutex first, the notification cannot fall between the two.
+      { std::lock_guard<std::mutex> lock(sync_->mutex); }
+      sync_->done.notify_one();
     }
   }
 }

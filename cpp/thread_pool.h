@@ -12,6 +12,10 @@
 // and bodies are passed by reference (RangeBody), so stepping a school allocates nothing and
 // starts no thread (tests/test_allocations.py counts).
 //
+// After fork() the child has only the thread that forked: a pool it inherited runs every loop on
+// that thread, and its destructor leaves the parent's threads and their mutex and condition
+// variables alone (in the child they are copies that no thread will ever release).
+//
 // Waiting: a thread out of work spins for up to kSpin before it sleeps on a condition
 // variable, both the workers waiting for the next parallel_for and the caller waiting for the
 // workers to finish. On these virtual machines waking a sleeping thread takes tens of
@@ -24,6 +28,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <type_traits>
@@ -61,6 +66,8 @@ class ThreadPool {
   void parallel_for(int n, RangeBody body, int grain = 64);
 
  private:
+  // Whether the process has forked since the pool was made: then its workers are not here.
+  bool forked() const;
   void worker_loop(int thread);
   // Runs chunks until none is left: thread `thread`'s share from the front, then the others'
   // from the back.
@@ -75,9 +82,13 @@ class ThreadPool {
   static constexpr std::chrono::microseconds kSpin{2000};
 
   std::vector<std::thread> workers_;
-  std::mutex mutex_;
-  std::condition_variable start_;
-  std::condition_variable done_;
+  // On the heap, so that a forked child can leave them be (above).
+  struct Sync {
+    std::mutex mutex;
+    std::condition_variable start, done;
+  };
+  std::unique_ptr<Sync> sync_ = std::make_unique<Sync>();
+  unsigned forks_at_start_ = 0;
   const RangeBody* body_ = nullptr;
   int n_ = 0;
   int chunks_ = 0;
@@ -88,9 +99,9 @@ class ThreadPool {
     std::atomic<std::uint64_t> range{0};
   };
   std::vector<Share> shares_;
-  // generation_ and stopping_ are written under mutex_, and the last worker to bring pending_ to
-  // 0 takes mutex_ before notifying: a thread checking under mutex_ before it sleeps cannot miss
-  // the change. Spinners read all three without it.
+  // generation_ and stopping_ are written under the mutex, and the last worker to bring pending_
+  // to 0 takes it before notifying: a thread checking under the mutex before it sleeps cannot
+  // miss the change. Spinners read all three without it.
   std::atomic<std::uint64_t> generation_{0};
   std::atomic<int> pending_{0};  // workers still running the current body
   std::atomic<bool> stopping_{false};

@@ -2,6 +2,10 @@
 the same bit for bit whatever the thread count."""
 
 import hashlib
+import os
+import signal
+import time
+import warnings
 
 import numpy as np
 import pytest
@@ -148,6 +152,48 @@ def test_deterministic_across_runs_and_thread_counts():
     assert len(set(digests.values())) == 1, digests
     assert digest(shoal.simulate(params, 48, threads=2)) == digests[1]
     assert digest(shoal.simulate(params.replace(seed=100), 48)) != digests[1]
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork on this platform")
+def test_a_school_stepped_in_a_forked_child_finishes_with_the_parents_bits():
+    # A render-farm script may fork (multiprocessing's default start method on Linux before
+    # Python 3.14) with a school made in the parent: the child has none of its threads.
+    school = shoal.School(shoal.SchoolParams(count=2000, seed=3), threads=2)
+    for _ in range(3):
+        school.step(0.01)
+    read, write = os.pipe()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # Python 3.12+: fork with threads
+        pid = os.fork()
+    if pid == 0:  # the child: step, send the positions back, never return into pytest
+        try:
+            os.close(read)
+            for _ in range(20):
+                school.step(0.01)
+            data = school.positions.tobytes()  # 24 kB: within the pipe's buffer, read after the exit
+            while data:
+                data = data[os.write(write, data):]
+            del school  # the pool's destructor must not wait for the parent's threads either
+            os._exit(0)
+        finally:
+            os._exit(1)
+    os.close(write)
+    for _ in range(20):
+        school.step(0.01)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            break
+        time.sleep(0.05)
+    else:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        pytest.fail("the forked child hung stepping the school")
+    with os.fdopen(read, "rb") as f:
+        child = np.frombuffer(f.read(), dtype=np.float32).reshape(-1, 3)
+    assert os.waitstatus_to_exitcode(status) == 0
+    np.testing.assert_array_equal(child, school.positions)
 
 
 def test_simulate_equals_stepping_by_hand():
