@@ -38,6 +38,19 @@ void for_ranges(ThreadPool* pool, int n, Body body) {
 }
 // Points a block of the bounding box's pass.
 constexpr int kBoundsBlock = 4096;
+// A box [lo, hi] (m) that holds nothing, and one widened to hold the box [from_lo, from_hi].
+void clear_box(float* lo, float* hi) {
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::numeric_limits<float>::infinity();
+    hi[a] = -std::numeric_limits<float>::infinity();
+  }
+}
+void widen_box(float* lo, float* hi, const float* from_lo, const float* from_hi) {
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = from_lo[a] < lo[a] ? from_lo[a] : lo[a];
+    hi[a] = from_hi[a] > hi[a] ? from_hi[a] : hi[a];
+  }
+}
 }  // namespace
 
 void UniformGrid::build(const float* xyz, int stride, int count, float cell_size, int x_divisions,
@@ -54,32 +67,17 @@ void UniformGrid::build(const float* xyz, int stride, int count, float cell_size
   for_ranges(pool, blocks, [&](int b0, int b1) {
     for (int b = b0; b < b1; ++b) {
       float* lo = &block_bounds_[std::size_t(6) * b];
-      float* hi = lo + 3;
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = std::numeric_limits<float>::infinity();
-        hi[a] = -std::numeric_limits<float>::infinity();
-      }
+      clear_box(lo, lo + 3);
       const int end = std::min(count, (b + 1) * kBoundsBlock);
       for (int i = b * kBoundsBlock; i < end; ++i) {
         const float* p = xyz + std::size_t(stride) * i;
-        for (int a = 0; a < 3; ++a) {
-          lo[a] = p[a] < lo[a] ? p[a] : lo[a];
-          hi[a] = p[a] > hi[a] ? p[a] : hi[a];
-        }
+        widen_box(lo, lo + 3, p, p);
       }
     }
   });
   float lo[3], hi[3];
-  for (int a = 0; a < 3; ++a) {
-    lo[a] = std::numeric_limits<float>::infinity();
-    hi[a] = -std::numeric_limits<float>::infinity();
-  }
-  for (int b = 0; b < blocks; ++b) {
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = block_bounds_[6 * b + a] < lo[a] ? block_bounds_[6 * b + a] : lo[a];
-      hi[a] = block_bounds_[6 * b + 3 + a] > hi[a] ? block_bounds_[6 * b + 3 + a] : hi[a];
-    }
-  }
+  clear_box(lo, hi);
+  for (int b = 0; b < blocks; ++b) widen_box(lo, hi, &block_bounds_[6 * b], &block_bounds_[6 * b + 3]);
   double cells = 1.0;
   bool clamped = false;
   for (int a = 0; a < 3; ++a) {
