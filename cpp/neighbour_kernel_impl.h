@@ -391,15 +391,7 @@ inline void sense_one(const NeighbourData& data, const Self& f, Scratch& b, Lane
   const float* const xs = data.x;
   const float* const ys = data.y;
   const float* const zs = data.z;
-  const GridView& g = data.grid;
   const float radius = data.perception_radius * f.length;
-  // The rows of cells that the cube round the fish meets (grid_view.h).
-  const float reach = radius + radius * 1e-5f;
-  int first[3], count[3];
-  for (int a = 0; a < 3; ++a) grid_axis_span(g, a, f.p[a] - reach, f.p[a] + reach, &first[a], &count[a]);
-  const int nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
-  const int x_end = first[0] + count[0];
-  const int rows_y = count[0] && count[2] ? count[1] : 0;
   const F8 px = splat(f.p[0]), py = splat(f.p[1]), pz = splat(f.p[2]);
   const F8 radius2 = splat(f.radius2);
   int n = 0;     // entries in the current batch
@@ -422,19 +414,8 @@ inline void sense_one(const NeighbourData& data, const Self& f, Scratch& b, Lane
       if (j0 < end) take(j0, within(j0) & first_lanes(end - j0));
     }
   };
-  for (int kz = 0; kz < count[2]; ++kz) {
-    const int z = first[2] + kz >= nz ? first[2] + kz - nz : first[2] + kz;
-    for (int ky = 0; ky < rows_y; ++ky) {
-      const int y = first[1] + ky >= ny ? first[1] + ky - ny : first[1] + ky;
-      const int row = nx * (y + ny * z);
-      if (x_end <= nx) {
-        scan_run(g.cell_start[row + first[0]], g.cell_start[row + x_end]);
-      } else {  // a periodic row that wraps round: two runs
-        scan_run(g.cell_start[row + first[0]], g.cell_start[row + nx]);
-        scan_run(g.cell_start[row], g.cell_start[row + x_end - nx]);
-      }
-    }
-  }
+  // The runs of the rows of cells that the cube round the fish meets (grid_view.h).
+  grid_for_each_run(data.grid, f.p, radius, scan_run);
   fill_ints(b.j + n, f.slot << kRecordShift);  // the last pack's lanes past the end: masked
   sensed_batch(data, f, b, n, sums, owner, out);
   out[owner].sensed = base + n;
