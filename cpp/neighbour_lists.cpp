@@ -45,7 +45,7 @@ void fill_snapshot(const std::vector<int>& order, const std::vector<Kinematics>&
       r[kRecordLength] = traits[order[s]].length;
       r[kRecordSpeed] = k.speed;
     }
-  });
+  }, kStreamingGrain);
 }
 
 // Lists or a grid. Per fish and substep, lists cost their scan S_l plus a rebuild B shared over
@@ -101,7 +101,7 @@ float NeighbourLists::set_reference(const std::vector<Kinematics>& state, const 
   built_at_.resize(state.size());
   pool.parallel_for(int(state.size()), [&](int begin, int end) {
     for (int i = begin; i < end; ++i) built_at_[i] = state[i].position;
-  });
+  }, kStreamingGrain);
   built_mean_ = mean_position;
   return mean_skin;
 }
@@ -121,7 +121,7 @@ void NeighbourLists::adopt_slot_order(ThreadPool& pool) {
       built_at_[s] = glm::vec3(snapshot_.x[s], snapshot_.y[s], snapshot_.z[s]);
       skin_[s] = slot_skin_[s];
     }
-  });
+  }, kStreamingGrain);
   grid_.adopt_sorted_order();
 }
 
@@ -137,7 +137,7 @@ bool NeighbourLists::moved_beyond_skin(const std::vector<Kinematics>& state, con
       any |= !(glm::dot(moved, moved) <= limit * limit);  // NaN rebuilds too
     }
     if (any) beyond.store(true, std::memory_order_relaxed);
-  });
+  }, kStreamingGrain);
   return beyond.load(std::memory_order_relaxed);
 }
 
@@ -189,7 +189,7 @@ void NeighbourLists::rebuild(const std::vector<Kinematics>& state, const std::ve
   slot_skin_.assign(n + kSnapshotPadding, 0.0f);
   pool.parallel_for(n, [&](int begin, int end) {
     for (int s = begin; s < end; ++s) slot_skin_[s] = skin_[grid_.order()[s]];
-  });
+  }, kStreamingGrain);
   const int blocks = (n + kListBlock - 1) / kListBlock;
   blocks_.resize(blocks);
   block_data_.resize(blocks);

@@ -302,7 +302,7 @@ void School::renumber(const std::vector<int>& order) {
       spare_fish_[k] = fish_[from];
       stored_[fish_[from]] = k;
     }
-  });
+  }, kStreamingGrain);
   state_.swap(next_);
   traits_.swap(spare_traits_);
   step_start_.swap(spare_start_);
@@ -384,7 +384,7 @@ void School::step(double dt_s) {
   if (moves_constrained()) {  // what constrain_move keeps each fish's move from
     pool_->parallel_for(count(), [&](int begin, int end) {
       for (int i = begin; i < end; ++i) step_start_[i] = state_[i].position;
-    });
+    }, kStreamingGrain);
   }
   for (int p = 0; p < pieces; ++p) substep(dt);
   time_s_ += dt_s;

@@ -121,7 +121,8 @@ void ThreadPool::run_chunks(int thread) {
 }
 
 void ThreadPool::parallel_for(int n, RangeBody body, int grain) {
-  if (workers_.empty() || n < 2 || forked()) {
+  const int by_size = grain > 1 ? (n + grain - 1) / grain : n;
+  if (workers_.empty() || by_size < 2 || forked()) {  // one chunk: no one to share it with
     if (n > 0) body(0, n);
     return;
   }
@@ -129,7 +130,6 @@ void ThreadPool::parallel_for(int n, RangeBody body, int grain) {
     std::lock_guard<std::mutex> lock(sync_->mutex);
     body_ = &body;
     n_ = n;
-    const int by_size = grain > 1 ? (n + grain - 1) / grain : n;
     chunks_ = by_size < size() * kChunksPerThread ? by_size : size() * kChunksPerThread;
     for (int t = 0; t < size(); ++t) {
       shares_[t].range.store(pack_range(chunks_ * t / size(), chunks_ * (t + 1) / size()), std::memory_order_relaxed);

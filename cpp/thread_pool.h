@@ -16,12 +16,14 @@
 // that thread, and its destructor leaves the parent's threads and their mutex and condition
 // variables alone (in the child they are copies that no thread will ever release).
 //
-// Waiting: a thread out of work spins for up to kSpin before it sleeps on a condition
-// variable, both the workers waiting for the next parallel_for and the caller waiting for the
-// workers to finish. On these virtual machines waking a sleeping thread takes tens of
-// microseconds (the futex, and the host waking the idle virtual CPU): two threads took 64 - 81
-// us a parallel_for of empty bodies when they slept between loops, 1 - 4 us when they spun,
-// and a school of 1,000 fish steps in parallel loops about 0.2 ms long (bench/README.md).
+// Waiting: a thread out of work checks for a few dozen pauses, then sleeps on a condition
+// variable (the workers waiting for the next parallel_for, the caller for the workers to
+// finish). Spinning longer was measured and dropped: waking a sleeping thread takes tens of
+// microseconds here (64 - 81 us a parallel_for of empty bodies on two threads, 1 - 4 us when
+// they spun), but a spin burns CPU time that these virtual machines' host takes back: spinning
+// up to 2 ms, a 100-fish school stepped 10 - 130 times slower than with sleeping threads, run to
+// run, and a test suite beside another on the same two cores took 25 minutes instead of 2.5;
+// spinning 50 us, 2 - 7 times slower. A loop of one chunk runs on the calling thread alone.
 #pragma once
 
 #include <atomic>
@@ -77,9 +79,8 @@ class ThreadPool {
   template <class Ready>
   void wait(std::condition_variable& wake, Ready ready);
 
-  // How long a thread out of work spins before it sleeps: longer than the serial work between a
-  // school's parallel loops, short enough that a thread left idle soon gives its core back.
-  static constexpr std::chrono::microseconds kSpin{2000};
+  // How long a thread out of work spins past its first checks before it sleeps: none (above).
+  static constexpr std::chrono::microseconds kSpin{0};
 
   std::vector<std::thread> workers_;
   // On the heap, so that a forked child can leave them be (above).
@@ -106,6 +107,11 @@ class ThreadPool {
   std::atomic<int> pending_{0};  // workers still running the current body
   std::atomic<bool> stopping_{false};
 };
+
+/// The grain of a loop that does a few nanoseconds' work an index (a copy, a test): in chunks of
+/// fewer indices the dispatch costs more than the work, so a school of a few thousand fish runs
+/// such a loop on one thread.
+constexpr int kStreamingGrain = 4096;
 
 /// Sums term(i) over [0, n) in blocks of kOrderedSumBlock indices, each summed in turn by
 /// some thread into block_sums, then the blocks' sums in turn: the same bits whatever the thread

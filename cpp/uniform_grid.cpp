@@ -29,9 +29,9 @@ GridView UniformGrid::view() const {
 namespace {
 // Runs body(begin, end) over [0, n): over the pool's threads if there is one.
 template <class Body>
-void for_ranges(ThreadPool* pool, int n, Body body) {
+void for_ranges(ThreadPool* pool, int n, int grain, Body body) {
   if (pool != nullptr) {
-    pool->parallel_for(n, body);
+    pool->parallel_for(n, body, grain);
   } else if (n > 0) {
     body(0, n);
   }
@@ -64,7 +64,7 @@ void UniformGrid::build(const float* xyz, int stride, int count, float cell_size
   // cell coordinate is monotone, so its cells are the extreme cells.
   const int blocks = (count + kBoundsBlock - 1) / kBoundsBlock;
   block_bounds_.resize(std::size_t(6) * blocks);
-  for_ranges(pool, blocks, [&](int b0, int b1) {
+  for_ranges(pool, blocks, 1, [&](int b0, int b1) {
     for (int b = b0; b < b1; ++b) {
       float* lo = &block_bounds_[std::size_t(6) * b];
       clear_box(lo, lo + 3);
@@ -102,7 +102,7 @@ void UniformGrid::build(const float* xyz, int stride, int count, float cell_size
   order_.resize(count);
   cell_start_.assign(std::size_t(cell_count) + 1, 0);
   const GridView g = view();
-  for_ranges(pool, count, [&](int begin, int end) {
+  for_ranges(pool, count, kStreamingGrain, [&](int begin, int end) {
     for (int i = begin; i < end; ++i) {
       const float* p = xyz + std::size_t(stride) * i;
       cell_of_point_[i] = grid_cell_index(g, grid_cell_coordinate(p[0], origin_[0], inverse_cell_size_[0]),

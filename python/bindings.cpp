@@ -530,9 +530,8 @@ void bind_school(py::module_& m) {
           }),
           py::arg("params"), py::arg("threads") = 0, py::arg("obstacles") = py::none(), py::arg("container") = py::none(),
           "Spawns the school (outside obstacles, inside the container). threads <= 0 uses every hardware "
-          "thread; results do not depend on it. Between steps the threads spin for up to 2 ms before they "
-          "sleep (waking a sleeping thread costs more than a small school's step): when several schools or "
-          "processes step at once, give each a share of the cores. Use a school from one Python thread at a "
+          "thread; results do not depend on it. When several schools or processes step at once, give each a "
+          "share of the cores. Use a school from one Python thread at a "
           "time: stepping releases the GIL, and a second thread reading or changing the same school "
           "meanwhile is not guarded against.");
   cls.def("set_obstacles", [](School& s, const py::object& mesh) { s.set_obstacles(mesh_or_null(mesh, "obstacles")); },
