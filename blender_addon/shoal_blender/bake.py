@@ -17,6 +17,7 @@ What the school swims among (obstacles, a tank, predators, a goal) is read from 
 its collection after the bake (``metrics``).
 """
 
+import os
 import time
 
 import bpy
@@ -75,16 +76,29 @@ def channel_layout():
 # ---------------------------------------------------------------------------------------------
 # Validation and simulation: nothing in the scene is touched until both have succeeded.
 
+#: The longest school name, in bytes of UTF-8 (Blender's names are counted in bytes): room for
+#: "<school>_<index>_action" within the 63 bytes of an ID's name before Blender 5.0, with
+#: indices of up to 7 digits.
+MAX_NAME_BYTES = 40
+#: Blender's frame range (a scene's frame_start and frame_end, MAXFRAME).
+MAX_FRAME = 1048574
+#: What a bake holds in memory a key (bytes): measured with 1,000 fish x 500 frames and no
+#: bodies (8.5 M keys), the process's resident size grew 172 B a key in Blender 3.4.1 and
+#: 157 B in 5.0.1 (212 B with 2,000 x 250 in 4.5.17), with the trajectory; rounded up.
+BYTES_PER_KEY = 220
+
+
 def validate(request):
     """Raise ValueError naming the first setting that cannot be baked."""
-    name = request.school_name
-    if not isinstance(name, str) or not name.strip():
-        raise ValueError("school_name must not be empty")
-    if len(name) > 40:
-        raise ValueError("school_name must be at most 40 characters, got %d" % len(name))
+    _validate_name(request.school_name)
+    for label, frame in (("frame_start", request.frame_start), ("frame_end", request.frame_end)):
+        if not 0 <= int(frame) <= MAX_FRAME:
+            raise ValueError("%s must be in [0, %d] (Blender's frame range), got %d"
+                             % (label, MAX_FRAME, frame))
     if int(request.frame_end) < int(request.frame_start):
         raise ValueError("frame_end (%d) must not be before frame_start (%d)"
                          % (request.frame_end, request.frame_start))
+    _validate_size(request)
     if not (request.fps > 0.0 and np.isfinite(request.fps)):
         raise ValueError("fps must be a positive number, got %r" % (request.fps,))
     if not (request.warmup >= 0.0 and np.isfinite(request.warmup)):
@@ -101,11 +115,54 @@ def validate(request):
         if obj.get(TAG) is not None:
             raise ValueError("body_object %r belongs to a baked school; pick a mesh of your own"
                              % obj.name)
+        fish_mesh.body_bounds(obj.data)
     if request.spawn not in SPAWN_KINDS:
         raise ValueError("spawn must be one of %s, got %r" % (", ".join(SPAWN_KINDS), request.spawn))
     if not (request.predator_radius >= 0.0 and np.isfinite(request.predator_radius)):
         raise ValueError("predator_radius must be zero (each object's size) or more metres, "
                          "got %r" % (request.predator_radius,))
+
+
+def _validate_name(name):
+    if not isinstance(name, str) or not name.strip():
+        raise ValueError("school_name must not be empty")
+    size = len(name.encode("utf-8"))
+    if size > MAX_NAME_BYTES:
+        raise ValueError("school_name must be at most %d bytes in UTF-8 (%d ASCII characters), "
+                         "got %d bytes: %r" % (MAX_NAME_BYTES, MAX_NAME_BYTES, size, name))
+
+
+def _validate_size(request):
+    """A bake too big for this machine's memory is refused before it starts, not found out by
+    Blender running out of memory halfway (which crashes it)."""
+    count = request.params.get("count")
+    if not isinstance(count, int) or count < 1:
+        return  # the core names a bad count
+    keys = count * request.frame_count * len(channel_layout())
+    need = keys * BYTES_PER_KEY
+    available = available_memory()
+    if available is not None and need > available:
+        raise ValueError(
+            "%d fish x %d frames is %s keys, about %.1f GB in Blender, and this machine has "
+            "%.1f GB available: bake fewer fish or frames, or the frames in pieces"
+            % (count, request.frame_count, format(keys, ","), need / 1e9, available / 1e9))
+
+
+def available_memory():
+    """Bytes of memory a bake can take: on Linux what the kernel counts as available now
+    (MemAvailable), elsewhere the physical memory (free memory alone would leave out the file
+    cache, which the system gives up on demand); None where neither can be told."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
 
 
 def spawn_center(context, request, around):
@@ -226,7 +283,7 @@ def bake_school(context, request, progress=True):
         except (ValueError, RuntimeError, KeyError) as exc:
             warnings.append("metrics not stored: %s" % exc)
     t_metrics = time.perf_counter() - t0 - t_sim
-    clear_school(request.school_name)
+    clear_school(request.school_name, kept=warnings)
     created = []
     prog = Progress(context, "baking %s" % request.school_name) if progress else None
     try:
@@ -465,9 +522,71 @@ def _remove(ids):
         bpy.data.batch_remove(ids)
 
 
-def clear_school(name):
+def clear_school(name, kept=None):
     """Remove school ``name``: its objects, armatures, meshes, Actions, materials and collection.
-    Returns how many data-blocks were removed (0 if there was no such school)."""
+    Returns how many data-blocks were removed (0 if there was no such school).
+
+    What is the user's own is left: objects and collections of theirs in the school's
+    collection move to the collections that held it (else the scene's), objects parented to a
+    fish keep where they are in the world, and a mesh, material, armature or Action of the
+    school that something of theirs uses is kept (no longer tagged). ``kept``, a list, gets one
+    line for each."""
     ids = school_ids(name)
-    _remove(ids)
-    return len(ids)
+    kept = [] if kept is None else kept
+    school = set(ids)
+    _rehome_users_objects(school, kept)
+    shared = _used_outside(school, kept)
+    removed = [i for i in ids if i not in shared]
+    _remove(removed)
+    return len(removed)
+
+
+def _rehome_users_objects(school, kept):
+    collections = [i for i in school if isinstance(i, bpy.types.Collection)]
+    for coll in collections:
+        homes = [p for p in _parents_of(coll) if p not in school] or [bpy.context.scene.collection]
+        for obj in list(coll.objects):
+            if obj in school:
+                continue
+            if all(c in school for c in obj.users_collection):
+                for home in homes:
+                    home.objects.link(obj)
+                kept.append("kept your object '%s' (it was in the school's collection): moved to "
+                            "'%s'" % (obj.name, homes[0].name))
+        for child in list(coll.children):
+            if child not in school:
+                for home in homes:
+                    if child.name not in home.children:
+                        home.children.link(child)
+                kept.append("kept your collection '%s' (it was in the school's collection): "
+                            "moved to '%s'" % (child.name, homes[0].name))
+    for obj in bpy.data.objects:
+        if obj not in school and obj.parent is not None and obj.parent in school:
+            world = obj.matrix_world.copy()
+            obj.parent = None
+            obj.matrix_world = world
+            kept.append("your object '%s' was parented to a fish: unparented where it was" % obj.name)
+
+
+def _parents_of(coll):
+    """The collections (scenes' master collections among them) that hold ``coll`` directly."""
+    found = [c for c in bpy.data.collections if coll.name in c.children and c.children[coll.name] == coll]
+    found += [s.collection for s in bpy.data.scenes
+              if coll.name in s.collection.children and s.collection.children[coll.name] == coll]
+    return found
+
+
+def _used_outside(school, kept):
+    """The school's meshes, materials, armatures and Actions that something not of the school
+    uses: they are kept, untagged, for that user. (One user map for them all: each is a walk
+    over the whole file.)"""
+    data = [i for i in school if not isinstance(i, (bpy.types.Object, bpy.types.Collection))]
+    shared = set()
+    for idblock, users in bpy.data.user_map(subset=data).items():
+        outside = sorted(u.name for u in users if u not in school and u != idblock)
+        if outside:
+            del idblock[TAG]
+            shared.add(idblock)
+            kept.append("kept %s '%s' of the school: your '%s' uses it"
+                        % (type(idblock).__name__.lower(), idblock.name, outside[0]))
+    return shared

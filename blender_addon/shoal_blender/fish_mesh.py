@@ -109,25 +109,34 @@ def cone_mesh(name, snout_offset):
     return mesh
 
 
-def fitted_copy(source_mesh, name, snout_offset):
-    """A copy of the user's mesh (modelled snout toward +X, back toward +Z), scaled uniformly to
-    length 1 along X and moved so that its snout is at +snout_offset and its axis on X."""
-    mesh = source_mesh.copy()
-    mesh.name = name
-    n = len(mesh.vertices)
+def body_bounds(source_mesh):
+    """The user's body mesh's vertices (N x 3, float64) and their bounds (lo, hi); ValueError
+    naming the mesh if it cannot be a body: no vertices, or no extent along X. Reads only:
+    called before anything is made."""
+    n = len(source_mesh.vertices)
     if n == 0:
         raise ValueError("the body object's mesh '%s' has no vertices" % source_mesh.name)
     co = np.empty(n * 3, dtype=np.float32)
-    mesh.vertices.foreach_get("co", co)
+    source_mesh.vertices.foreach_get("co", co)
     co = co.reshape(n, 3).astype(np.float64)
     lo, hi = co.min(axis=0), co.max(axis=0)
-    length = hi[0] - lo[0]
-    if not length > 1e-9:
+    if not hi[0] - lo[0] > 1e-9:
         raise ValueError("the body object's mesh '%s' has no extent along X (its snout must "
                          "point along +X)" % source_mesh.name)
+    return co, lo, hi
+
+
+def fitted_copy(source_mesh, name, snout_offset):
+    """A copy of the user's mesh (modelled snout toward +X, back toward +Z), scaled uniformly to
+    length 1 along X and moved so that its snout is at +snout_offset and its axis on X.
+    ValueError (nothing copied) if the mesh cannot be a body (``body_bounds``)."""
+    co, lo, hi = body_bounds(source_mesh)
+    length = hi[0] - lo[0]
     centre = 0.5 * (lo + hi)
     co = (co - np.array([hi[0], centre[1], centre[2]])) / length
     co[:, 0] += snout_offset
+    mesh = source_mesh.copy()
+    mesh.name = name
     mesh.vertices.foreach_set("co", co.astype(np.float32).ravel())
     mesh.update()
     return mesh

@@ -57,7 +57,7 @@ def split_names(text):
 _SKIP = {'SKIP_SAVE'}  # the panel's scene settings, not the last call's values, are the defaults
 
 _BAKE_OPTIONS = {
-    "school_name": StringProperty(name="School", maxlen=64, options=_SKIP,
+    "school_name": StringProperty(name="School", options=_SKIP,
                                   description="Name of the school (default: the scene's setting)"),
     "body": EnumProperty(name="Body", items=properties.BODY_ITEMS, default='MESH', options=_SKIP,
                          description="What each fish's armature carries"),
@@ -251,7 +251,10 @@ class SHOAL_OT_clear_school(bpy.types.Operator):
     def execute(self, context):
         given = self.properties.is_property_set("school_name")
         name = self.school_name if given else context.scene.shoal.school_name
-        removed = bake.clear_school(name)
+        kept = []
+        removed = bake.clear_school(name, kept)
+        for line in kept:
+            self.report({'WARNING'}, "Shoal: %s" % line)
         if removed == 0:
             self.report({'WARNING'}, "Shoal: no baked school named '%s'" % name)
             return {'CANCELLED'}

@@ -18,6 +18,11 @@ BAD = [
     (dict(fps=0.0), "fps"),
     (dict(warmup=-1.0), "warmup"),
     (dict(school_name=""), "school_name"),
+    (dict(school_name="a" * 41), "school_name must be at most 40 bytes"),
+    # 20 characters, 60 bytes: Blender counts names in bytes, and cuts them there.
+    (dict(school_name="\u9b5a" * 20), "school_name must be at most 40 bytes"),
+    (dict(frame_start=-10, frame_end=5), "frame_start must be in [0, 1048574]"),
+    (dict(frame_start=1, frame_end=1048575), "frame_end must be in [0, 1048574]"),
     (dict(body='OBJECT', body_object="no such object"), "body_object"),
 ]
 
@@ -185,3 +190,40 @@ def test_a_school_is_not_an_obstacle_nor_a_predator(scene):
             bpy.ops.shoal.bake_school(school_name="Other", count=3, frame_start=1, frame_end=6, **kw)
         assert says in str(err.value), (kw, str(err.value))
         assert helpers.snapshot() == before
+
+
+def test_a_body_mesh_that_cannot_be_one_keeps_the_previous_bake(scene):
+    """Found before the old school is cleared, and nothing copied (no orphan mesh)."""
+    assert bpy.ops.shoal.bake_school(count=3, frame_start=1, frame_end=12, school_name="Keep",
+                                     body='CONE') == {'FINISHED'}
+    helpers.mesh_object("Flat", [], verts=[(0, 0, 0), (0, 1, 0), (0, 1, 1), (0, 0, 1)],
+                        faces=[(0, 1, 2, 3)])
+    before = helpers.snapshot()
+    with pytest.raises(RuntimeError) as err:
+        bpy.ops.shoal.bake_school(count=3, frame_start=1, frame_end=12, school_name="Keep",
+                                  body='OBJECT', body_object="Flat")
+    assert "has no extent along X" in str(err.value)
+    assert helpers.snapshot() == before
+    assert [m.name for m in bpy.data.meshes if m.users == 0] == []
+
+
+def test_a_bake_too_big_for_the_memory_is_refused_before_it_starts(addon, scene, monkeypatch):
+    bake = importlib.import_module(addon.__name__ + ".bake")
+    keys = 3 * 12 * len(bake.channel_layout())
+    monkeypatch.setattr(bake, "available_memory", lambda: keys * bake.BYTES_PER_KEY - 1)
+    before = helpers.snapshot()
+    with pytest.raises(RuntimeError) as err:
+        bpy.ops.shoal.bake_school(count=3, frame_start=1, frame_end=12, body='NONE')
+    assert "3 fish x 12 frames is %d keys" % keys in str(err.value)
+    assert "available: bake fewer fish or frames" in str(err.value)
+    assert helpers.snapshot() == before
+    monkeypatch.setattr(bake, "available_memory", lambda: keys * bake.BYTES_PER_KEY)
+    assert bpy.ops.shoal.bake_school(count=3, frame_start=1, frame_end=12, body='NONE') == {'FINISHED'}
+
+
+def test_the_memory_available_is_this_machine_s(addon):
+    """Linux's MemAvailable, read independently here: between 1 MB and the physical memory."""
+    bake = importlib.import_module(addon.__name__ + ".bake")
+    import os
+    total = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    assert 1e6 < bake.available_memory() <= total

@@ -184,6 +184,47 @@ def test_two_schools_live_side_by_side(core, scene):
     assert len(bpy.data.objects) == 0 and len(bpy.data.actions) == 0
 
 
+def test_a_school_named_in_any_script(core, scene):
+    """Names are counted in bytes: 13 CJK characters (39 bytes of UTF-8) are a name; the scene's
+    setting holds them whole, the objects carry them, and clearing by the scene's setting finds
+    the school."""
+    name = "\u9b5a" * 13
+    bake(count=2, school_name=name, body='CONE')
+    assert scene.shoal.school_name == name
+    assert [o.name for o in helpers.fish_objects(name)] == [name + "_000", name + "_001"]
+    assert bpy.data.objects[name + "_000"].animation_data.action.name == name + "_000_action"
+    assert bpy.ops.shoal.clear_school() == {'FINISHED'}
+    assert len(bpy.data.objects) == 0 and len(bpy.data.actions) == 0
+
+
+def test_what_is_yours_outlives_the_school(core, scene):
+    """A light linked only into the school's collection, a mesh of yours given the school's
+    material and a camera parented to a fish: baking again and clearing keep all three (the
+    light moved to the scene's collection, the camera unparented where it was)."""
+    bake(count=2, frame_end=6)
+    coll = bpy.data.collections["Shoal"]
+    lamp = bpy.data.objects.new("Lamp", bpy.data.lights.new("Lamp", 'POINT'))
+    coll.objects.link(lamp)
+    rock = helpers.mesh_object("Rock", [((-1, -1, -1), (1, 1, 1))])
+    rock.data.materials.append(bpy.data.materials["Shoal_skin"])
+    cam = bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam"))
+    scene.collection.objects.link(cam)
+    cam.parent = bpy.data.objects["Shoal_000"]
+    cam.location = (0.5, 0.0, 2.0)
+    bpy.context.view_layer.update()
+    world = np.array(cam.matrix_world)
+    bake(count=2, frame_end=6)
+    assert [c.name for c in lamp.users_collection] == [scene.collection.name]
+    assert rock.data.materials[0] is not None and rock.data.materials[0].get("shoal_school") is None
+    assert cam.parent is None
+    np.testing.assert_allclose(np.array(cam.matrix_world), world, atol=1e-6)
+    assert bpy.ops.shoal.clear_school() == {'FINISHED'}
+    assert {"Lamp", "Rock", "Cam"} <= set(bpy.data.objects.keys())
+    assert [o.name for o in bpy.data.objects if o.get("shoal_school")] == []
+    for attr in ("objects", "meshes", "armatures", "actions", "materials", "lights", "cameras"):
+        assert [i.name for i in getattr(bpy.data, attr) if i.users == 0] == [], attr
+
+
 def test_scene_frame_range_and_rate_by_default(core, scene):
     scene.frame_start, scene.frame_end = 5, 28
     scene.render.fps, scene.render.fps_base = 30, 1.0
