@@ -68,7 +68,10 @@ _BAKE_OPTIONS = {
     "frame_end": IntProperty(name="End", options=_SKIP,
                              description="Last frame (default: the scene's range)"),
     "fps": FloatProperty(name="FPS", options=_SKIP, soft_min=1.0, soft_max=240.0,
-                         description="Frames per second (default: the scene's frame rate)"),
+                         description="Frames per second the school is simulated at, one key a "
+                         "frame (default: the scene's frame rate). The scene's own rate is left "
+                         "as it is, so another rate plays back faster or slower (the command "
+                         "line's --fps sets both)"),
     "warmup": properties.warmup_property(hard_limits=False),
     "preset": StringProperty(
         name="Preset", options=_SKIP,
