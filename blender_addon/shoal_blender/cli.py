@@ -19,19 +19,36 @@ COLLECTION``, ``--goal OBJECT`` (a curve: a path; else a point). ``--preset NAME
 one of the core's presets. ``--metrics out.json`` and ``--plot out.png`` write the school's
 metrics over time.
 
-Exit status: 0 done; 1 the bake, save or render failed (bad settings included); 2 bad
-command line; 3 the add-on or its compiled core is not usable in this Blender. Every failure
-prints one line, ``shoal: error: <reason>``, on stderr.
+Every value given is checked before the bake (numbers finite and in their parameter's range,
+frames from 0, every output path writable). Exit status: 0 done; 1 the bake, save or render
+failed (settings saved in the scene that the core refuses included); 2 bad command line (a
+value out of range, an output that cannot be written); 3 the add-on or its compiled core is not
+usable in this Blender. Every failure prints one line, ``shoal: error: <reason>``, on stderr,
+never a traceback: the status is the script's own, with or without ``--python-exit-code``.
 """
 
 import argparse
 import importlib
+import math
 import os
+import re
+import struct
 import sys
+import tempfile
 
 import bpy
 
 EXIT_FAILED, EXIT_USAGE, EXIT_UNAVAILABLE = 1, 2, 3
+
+INT32_MAX = 2**31 - 1
+#: Blender's limits on a scene's frames (Scene.frame_start / frame_end: 0 - 1048574 in 3.4 to
+#: 5.2; frame_current also goes down to -1048574).
+MAX_FRAME = 1048574
+#: The scene settings' frame rate range (properties.py): the core bakes one key a frame.
+FPS_RANGE = (0.001, 1000.0)
+#: Cycles' sample count and Blender's render size limits.
+MAX_SAMPLES = 2**24
+MAX_RESOLUTION = 65536
 
 
 class CliError(Exception):
@@ -42,16 +59,56 @@ class CliError(Exception):
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):
-        raise CliError(EXIT_USAGE, message)
+        # "argument --fish: wants ..." -> "--fish: wants ..."
+        message = re.sub(r"^argument (\S+?)(/\S+)?: ", r"\1: ", message)
+        raise CliError(EXIT_USAGE, re.sub(r"^--param: (\w+): ", r"--param \1: ", message))
+
+
+def _whole(lo=None, hi=None):
+    """An argparse type: a whole number, within [lo, hi] when given."""
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError("wants a whole number, got %r" % text)
+        if (lo is not None and value < lo) or (hi is not None and value > hi):
+            raise argparse.ArgumentTypeError("wants a whole number from %d to %d, got %d"
+                                             % (lo, hi, value))
+        return value
+    return parse
+
+
+def _number(text):
+    """An argparse type: a finite number."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError("wants a number, got %r" % text)
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError("wants a finite number, got %r" % text)
+    return value
+
+
+def _fps(text):
+    value = _number(text)
+    if not FPS_RANGE[0] <= value <= FPS_RANGE[1]:
+        raise argparse.ArgumentTypeError("wants frames per second from %g to %g, got %g"
+                                         % (FPS_RANGE + (value,)))
+    return value
 
 
 def _frames(text):
-    try:
-        start, end = (int(v) for v in text.split("-", 1))
-    except ValueError:
-        raise argparse.ArgumentTypeError("--frames wants START-END, like 1-240, got %r" % text)
+    m = re.match(r"^\s*(-?\d+)\s*-\s*(-?\d+)\s*$", text)
+    if not m:
+        raise argparse.ArgumentTypeError("wants START-END, like 1-240, got %r" % text)
+    start, end = int(m.group(1)), int(m.group(2))
+    if start < 0:
+        raise argparse.ArgumentTypeError("frames start at 0 or later, got %d" % start)
+    if end > MAX_FRAME:
+        raise argparse.ArgumentTypeError("frames end at %d at the latest, got %d"
+                                         % (MAX_FRAME, end))
     if end < start:
-        raise argparse.ArgumentTypeError("--frames %s ends before it starts" % text)
+        raise argparse.ArgumentTypeError("%s ends before it starts" % text)
     return start, end
 
 
@@ -59,20 +116,23 @@ def _resolution(text):
     try:
         w, h = (int(v) for v in text.lower().split("x", 1))
     except ValueError:
-        raise argparse.ArgumentTypeError("--resolution wants WIDTHxHEIGHT, got %r" % text)
-    if w < 4 or h < 4:
-        raise argparse.ArgumentTypeError("--resolution %s is too small" % text)
+        raise argparse.ArgumentTypeError("wants WIDTHxHEIGHT, got %r" % text)
+    if w < 4 or h < 4 or w > MAX_RESOLUTION or h > MAX_RESOLUTION:
+        raise argparse.ArgumentTypeError("wants a width and height from 4 to %d, got %s"
+                                         % (MAX_RESOLUTION, text))
     return w, h
 
 
 def _param(text):
     name, sep, value = text.partition("=")
     if not sep or not name:
-        raise argparse.ArgumentTypeError("--param wants NAME=VALUE, got %r" % text)
+        raise argparse.ArgumentTypeError("wants NAME=VALUE, got %r" % text)
     try:
         number = float(value)
     except ValueError:
-        raise argparse.ArgumentTypeError("--param %s: %r is not a number" % (name, value))
+        raise argparse.ArgumentTypeError("%s: %r is not a number" % (name, value))
+    if not math.isfinite(number):
+        raise argparse.ArgumentTypeError("%s: wants a finite number, got %r" % (name, value))
     return name, int(number) if number.is_integer() and "." not in value else number
 
 
@@ -81,7 +141,7 @@ def _vector(text):
         values = tuple(float(v) for v in text.split(","))
     except ValueError:
         values = ()
-    if len(values) != 3:
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
         raise argparse.ArgumentTypeError("wants X,Y,Z in metres, got %r" % text)
     return values
 
@@ -89,16 +149,16 @@ def _vector(text):
 def build_parser():
     p = _Parser(prog="cli.py", add_help=True,
                 description="Bake a fish school into armatures (blender -b -P cli.py -- ...)")
-    p.add_argument("--fish", type=int, help="number of fish")
+    p.add_argument("--fish", type=_whole(), help="number of fish")
     p.add_argument("--frames", type=_frames, metavar="START-END", help="frame range, e.g. 1-240")
-    p.add_argument("--fps", type=float, help="frames per second")
-    p.add_argument("--seed", type=int, help="random seed")
-    p.add_argument("--length", type=float, metavar="METRES", help="mean body length (m)")
-    p.add_argument("--swimming-number", type=float, metavar="SW",
+    p.add_argument("--fps", type=_fps, help="frames per second")
+    p.add_argument("--seed", type=_whole(), help="random seed")
+    p.add_argument("--length", type=_number, metavar="METRES", help="mean body length (m)")
+    p.add_argument("--swimming-number", type=_number, metavar="SW",
                    help="Nagai's swimming number U / (f l)")
     p.add_argument("--body", choices=("mesh", "cone", "none"), help="body of each fish")
     p.add_argument("--school", metavar="NAME", help="school (collection) name")
-    p.add_argument("--warmup", type=float, metavar="SECONDS",
+    p.add_argument("--warmup", type=_number, metavar="SECONDS",
                    help="seconds simulated before the first frame")
     p.add_argument("--param", type=_param, action="append", default=[], metavar="NAME=VALUE",
                    help="any other shoal.SchoolParams parameter (repeatable)")
@@ -115,7 +175,7 @@ def build_parser():
                    help="an animated object the fish flee (repeatable)")
     p.add_argument("--predator-collection", metavar="COLLECTION",
                    help="every object of this collection is a predator")
-    p.add_argument("--predator-radius", type=float, metavar="METRES",
+    p.add_argument("--predator-radius", type=_number, metavar="METRES",
                    help="radius of the predators (default: each object's size)")
     p.add_argument("--goal", metavar="OBJECT",
                    help="a curve the school follows, or an object it heads for")
@@ -130,16 +190,68 @@ def build_parser():
                    help="draw the school's metrics over time to this PNG (needs matplotlib)")
     p.add_argument("--output", metavar="OUT.blend", help="save the baked scene here")
     p.add_argument("--render", metavar="STILL.png", help="render a still (Cycles, CPU) here")
-    p.add_argument("--render-frame", type=int, metavar="FRAME",
+    p.add_argument("--render-frame", type=_whole(-MAX_FRAME, MAX_FRAME), metavar="FRAME",
                    help="frame to render (default: the last baked frame)")
-    p.add_argument("--samples", type=int, default=16, help="Cycles samples (default 16)")
+    p.add_argument("--samples", type=_whole(1, MAX_SAMPLES), default=16,
+                   help="Cycles samples (default 16)")
     p.add_argument("--resolution", type=_resolution, default=(960, 540), metavar="WxH",
                    help="render size (default 960x540)")
     return p
 
 
 def script_args(argv):
-    return argv[argv.index("--") + 1:] if "--" in argv else []
+    """The script's own arguments, after Blender's ``--``. A value that starts with a minus
+    and a digit but is no plain number (``--frames -5-10``, ``--spawn-center -1,0,2``) is
+    joined to its option, which argparse would otherwise take for an option of its own."""
+    args = list(argv[argv.index("--") + 1:] if "--" in argv else [])
+    out = []
+    i = 0
+    while i < len(args):
+        arg = args[i]
+        if (arg.startswith("--") and "=" not in arg and i + 1 < len(args)
+                and re.match(r"^-\.?\d", args[i + 1])):
+            out.append("%s=%s" % (arg, args[i + 1]))
+            i += 2
+        else:
+            out.append(arg)
+            i += 1
+    return out
+
+
+def _check_writable(option, path):
+    """CliError(2) unless ``path`` can be written: not a folder, and its folder exists and
+    takes new files, or can be made. Tried before the bake, so that a typo in an output path
+    does not throw a long bake away; nothing is left behind."""
+    path = os.path.abspath(path)
+    if os.path.isdir(path):
+        raise CliError(EXIT_USAGE, "%s: %s is a folder" % (option, path))
+    folder = os.path.dirname(path)
+    existing = folder
+    while not os.path.exists(existing):
+        existing = os.path.dirname(existing)
+    if not os.path.isdir(existing):
+        raise CliError(EXIT_USAGE, "%s: cannot make the folder %s: %s is not a folder"
+                       % (option, folder, existing))
+    try:
+        if existing == folder:
+            fd, probe = tempfile.mkstemp(prefix=".shoal-probe-", dir=folder)
+            os.close(fd)
+            os.unlink(probe)
+        else:
+            os.rmdir(tempfile.mkdtemp(prefix=".shoal-probe-", dir=existing))
+        if os.path.isfile(path) and not os.access(path, os.W_OK):
+            raise PermissionError("permission denied")
+    except OSError as exc:
+        what = "cannot write %s" % path if existing == folder else \
+            "cannot make the folder %s" % folder
+        raise CliError(EXIT_USAGE, "%s: %s (%s)" % (option, what, exc.strerror or exc))
+
+
+def check_paths(args):
+    for option, path in (("--output", args.output), ("--render", args.render),
+                         ("--metrics", args.metrics), ("--plot", args.plot)):
+        if path:
+            _check_writable(option, path)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -174,6 +286,38 @@ def ensure_addon():
                 reason = module.core_error()
         raise CliError(EXIT_UNAVAILABLE, reason)
     return _package_of_operator()
+
+
+def _f32(value):
+    return struct.unpack("f", struct.pack("f", value))[0]
+
+
+def check_ranges(kw, options, properties, settings):
+    """CliError(2) for a value given on the command line (``options``: the option each
+    operator property ``kw`` came from) outside its parameter's range: the core's range for
+    its parameters, the scene setting's for the others."""
+    fields = {f.name: f for f in properties.FIELDS}
+    for prop, value in kw.items():
+        option = options.get(prop, "--param %s" % prop)
+        if prop in fields:
+            f = fields[prop]
+            lo, hi, unit, is_int = f.min, f.max, f.unit, f.is_int
+            if is_int:  # Blender's int properties are 32-bit (properties.make_property)
+                lo, hi = max(lo, -INT32_MAX), min(hi, INT32_MAX)
+        elif prop in ("warmup", "predator_radius"):
+            rna = settings.bl_rna.properties[prop]
+            lo, hi, unit, is_int = rna.hard_min, rna.hard_max, "", False
+            value = _f32(value)
+        else:
+            continue
+        if is_int and not float(value).is_integer():
+            raise CliError(EXIT_USAGE, "%s: wants a whole number, got %g" % (option, value))
+        if not lo <= value <= hi:
+            unit = " %s" % unit if unit and unit != "fish" else ""
+            form = "%d" if is_int else "%g"
+            raise CliError(EXIT_USAGE, ("%s: wants %s from " + form + " to " + form + "%s, got "
+                                        + form) % (option, "a whole number" if is_int else
+                                                   "a number", lo, hi, unit, value))
 
 
 def _set_scene_fps(scene, fps):
@@ -213,6 +357,7 @@ def _open(path):
 
 
 def run(args):
+    check_paths(args)
     if args.open:
         _open(args.open)
     package = ensure_addon()
@@ -221,23 +366,13 @@ def run(args):
         presets = importlib.import_module(package.__name__ + ".compat").core().PRESETS
         if args.preset not in presets:
             raise CliError(EXIT_USAGE, "--preset %s: not one of %s" % (args.preset, ", ".join(presets)))
-    if args.predator_radius is not None and not args.predator_radius >= 0.0:
-        raise CliError(EXIT_USAGE, "--predator-radius must be 0 or more, got %g" % args.predator_radius)
-    if args.fps is not None:
-        if not args.fps > 0.0:
-            raise CliError(EXIT_USAGE, "--fps must be positive, got %g" % args.fps)
-        _set_scene_fps(scene, args.fps)
-    if args.frames is not None:
-        scene.frame_start, scene.frame_end = args.frames
-    if args.frames is not None or args.fps is not None:
-        scene.shoal.use_scene_frames = True
-        scene.shoal.use_scene_fps = True
-    kw = {}
+    kw, options = {}, {}
     for option, prop in (("fish", "count"), ("seed", "seed"), ("length", "body_length"),
                          ("swimming_number", "swimming_number"), ("school", "school_name"),
                          ("warmup", "warmup")):
         if getattr(args, option) is not None:
             kw[prop] = getattr(args, option)
+            options[prop] = "--" + option.replace("_", "-")
     if args.body is not None:
         kw["body"] = args.body.upper()
     for option, prop in (("preset", "preset"), ("obstacles", "obstacle_collection"),
@@ -246,6 +381,7 @@ def run(args):
                          ("predator_radius", "predator_radius")):
         if getattr(args, option) is not None:
             kw[prop] = getattr(args, option)
+            options[prop] = "--" + option.replace("_", "-")
     if args.predator:
         for name in args.predator:
             if "," in name:
@@ -266,10 +402,19 @@ def run(args):
             raise CliError(EXIT_USAGE, "--param %s: not a numeric parameter of shoal.SchoolParams"
                            % name)
         kw[name] = value
+        options[name] = "--param %s" % name
+    check_ranges(kw, options, properties, scene.shoal)
+    if args.fps is not None:
+        _set_scene_fps(scene, args.fps)
+    if args.frames is not None:
+        scene.frame_start, scene.frame_end = args.frames
+    if args.frames is not None or args.fps is not None:
+        scene.shoal.use_scene_frames = True
+        scene.shoal.use_scene_fps = True
     _remove_factory_cube(scene)
     try:
         bpy.ops.shoal.bake_school(**kw)
-    except TypeError as exc:  # an unknown --param name
+    except (TypeError, ValueError) as exc:  # a value the operator's properties cannot take
         raise CliError(EXIT_USAGE, _operator_message(exc))
     except RuntimeError as exc:
         raise CliError(EXIT_FAILED, _operator_message(exc))
@@ -294,21 +439,27 @@ def run(args):
         render = importlib.import_module(package.__name__ + ".render")
         frame = args.render_frame if args.render_frame is not None else last
         try:
-            render.stage(scene, school, frame, samples=max(1, args.samples),
+            render.stage(scene, school, frame, samples=args.samples,
                          resolution=args.resolution)
         except ValueError as exc:
             raise CliError(EXIT_FAILED, str(exc))
     if args.output:
         path = os.path.abspath(args.output)
-        os.makedirs(os.path.dirname(path), exist_ok=True)
-        result = bpy.ops.wm.save_as_mainfile(filepath=path)
+        try:
+            os.makedirs(os.path.dirname(path), exist_ok=True)
+            result = bpy.ops.wm.save_as_mainfile(filepath=path)
+        except (OSError, RuntimeError) as exc:
+            raise CliError(EXIT_FAILED, "could not save %s: %s" % (path, _operator_message(exc)))
         if 'FINISHED' not in result or not os.path.isfile(path):
             raise CliError(EXIT_FAILED, "could not save %s" % path)
         print("shoal: saved %s" % path, flush=True)
     if args.render:
         path = os.path.abspath(args.render)
-        os.makedirs(os.path.dirname(path), exist_ok=True)
-        render.render_still(scene, path)
+        try:
+            os.makedirs(os.path.dirname(path), exist_ok=True)
+            render.render_still(scene, path)
+        except (OSError, RuntimeError) as exc:
+            raise CliError(EXIT_FAILED, "could not render %s: %s" % (path, _operator_message(exc)))
         if not os.path.isfile(path):
             raise CliError(EXIT_FAILED, "the render did not write %s" % path)
         print("shoal: rendered %s (frame %d)" % (path, scene.frame_current), flush=True)
@@ -316,12 +467,22 @@ def run(args):
 
 
 def main(argv=None):
+    """Run the command line; returns its exit status. Whatever happens, one line on stderr
+    for a failure, never a traceback (Blender's ``-P`` without ``--python-exit-code`` would
+    exit 0 after one)."""
     try:
         args = build_parser().parse_args(script_args(sys.argv if argv is None else argv))
         return run(args)
     except CliError as exc:
-        print("shoal: error: %s" % exc, file=sys.stderr, flush=True)
-        return exc.status
+        return _fail(exc.status, str(exc))
+    except Exception as exc:  # a defect: still one line and a failed status
+        return _fail(EXIT_FAILED, "unexpected %s: %s" % (type(exc).__name__,
+                                                          _operator_message(exc)))
+
+
+def _fail(status, message):
+    print("shoal: error: %s" % message, file=sys.stderr, flush=True)
+    return status
 
 
 if __name__ == "__main__":

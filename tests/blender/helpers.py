@@ -140,22 +140,28 @@ def is_module():
         os.path.basename(bpy.app.binary_path).startswith("python")
 
 
-def blender_command(script, args, blend=None):
+def blender_command(script, args, blend=None, python_exit_code=True):
     """Command running ``script`` with ``args``: ``blender -b [blend] -P script -- args``, or
-    ``python script -- args`` under the bpy module."""
+    ``python script -- args`` under the bpy module. ``python_exit_code`` False leaves out
+    ``--python-exit-code 1`` (as the README's command line does): a script that raises then
+    exits 0, so its own exit status is all there is."""
     if is_module():
         return [sys.executable, script, "--", *args]
     cmd = [bpy.app.binary_path, "-b"]
     if blend:
         cmd.append(blend)
-    return cmd + ["--factory-startup", "--python-exit-code", "1", "-P", script, "--", *args]
+    cmd.append("--factory-startup")
+    if python_exit_code:
+        cmd += ["--python-exit-code", "1"]
+    return cmd + ["-P", script, "--", *args]
 
 
-def run_blender(script, args, blend=None, env=None, timeout=600):
+def run_blender(script, args, blend=None, env=None, timeout=600, python_exit_code=True):
     environ = dict(os.environ)
     environ.update(env or {})
-    return subprocess.run(blender_command(script, [str(a) for a in args], blend), env=environ,
-                          capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(blender_command(script, [str(a) for a in args], blend,
+                                          python_exit_code=python_exit_code),
+                          env=environ, capture_output=True, text=True, timeout=timeout)
 
 
 def tracebacks(text):

@@ -55,8 +55,8 @@ def test_settings_come_from_the_given_blend(cli, scene, tmp_path):
 
 
 @pytest.mark.parametrize("args,status,says", [
-    (["--fish", 0], 1, "count"),
-    (["--length", -1], 1, "body_length"),
+    (["--fish", 0], 2, "--fish: wants a whole number from 1 to 1000000, got 0"),
+    (["--length", -1], 2, "--length: wants a number from 0.005 to 20 m, got -1"),
     (["--frames", "1_10"], 2, "--frames"),
     (["--frames", "9-3"], 2, "--frames"),
     (["--body", "fish"], 2, "--body"),
@@ -69,6 +69,79 @@ def test_errors_exit_non_zero_with_one_line(cli, args, status, says, tmp_path):
     assert r.returncode == status, r.stdout + r.stderr
     assert len(errors(r)) == 1 and says in errors(r)[0], r.stderr
     assert not out.exists()
+
+
+def assert_failed(r, status, says):
+    """Exit ``status``, one ``shoal: error:`` line saying ``says``, no traceback."""
+    assert r.returncode == status, r.stdout + r.stderr
+    assert len(errors(r)) == 1 and says in errors(r)[0], r.stderr
+    assert "Traceback" not in r.stdout + r.stderr, r.stdout + r.stderr
+
+
+BAKE = ["--fish", 3, "--frames", "1-3", "--body", "none"]
+
+
+# Run as the README says, without --python-exit-code: only the script's own exit status.
+@pytest.mark.parametrize("args,says", [
+    (["--fps", "inf"], "--fps: wants a finite number, got 'inf'"),
+    (["--fps", 0], "--fps: wants frames per second from 0.001 to 1000, got 0"),
+    (["--fish", 99999999999], "--fish: wants a whole number from 1 to 1000000, got 99999999999"),
+    (["--seed", 99999999999], "--seed: wants a whole number from 0 to 2147483647"),
+    (["--swimming-number", "nan"], "--swimming-number: wants a finite number"),
+    (["--param", "count=2.5"], "--param count: wants a whole number, got 2.5"),
+    (["--param", "spacing=inf"], "--param spacing: wants a finite number"),
+    (["--param", "spacing=-1"], "--param spacing: wants a number from 0 to 1000"),
+    (["--warmup", 4000], "--warmup: wants a number from 0 to 3600"),
+    (["--frames=-5-10"], "--frames: frames start at 0 or later, got -5"),
+    (["--frames", "-5-10"], "--frames: frames start at 0 or later, got -5"),
+    (["--frames", "1-2000000"], "--frames: frames end at 1048574 at the latest"),
+    (["--samples", 0], "--samples: wants a whole number from 1 to"),
+    (["--resolution", "100000x10"], "--resolution: wants a width and height from 4 to"),
+])
+def test_bad_values_exit_2_before_baking(cli, args, says, tmp_path):
+    out = tmp_path / "never.blend"
+    r = helpers.run_blender(cli, BAKE + args + ["--output", out], python_exit_code=False)
+    assert_failed(r, 2, says)
+    assert "shoal: baked" not in r.stdout and not out.exists()
+
+
+def test_negative_values_reach_their_option(cli, tmp_path):
+    """A value like -1,0,2 is the option's value, not an option of its own."""
+    out = tmp_path / "centre.blend"
+    r = helpers.run_blender(cli, BAKE + ["--spawn-center", "-1,0,2", "--output", out],
+                            python_exit_code=False)
+    assert r.returncode == 0, r.stdout + r.stderr
+    bpy.ops.wm.open_mainfile(filepath=str(out))
+    assert tuple(bpy.context.scene.shoal.spawn_center) == pytest.approx((-1.0, 0.0, 2.0))
+
+
+@pytest.mark.parametrize("option,path,says", [
+    ("--output", "/proc/x.blend", "--output: cannot write /proc/x.blend"),
+    ("--output", "/proc/forbidden/x.blend", "--output: cannot make the folder /proc/forbidden"),
+    ("--render", "/proc/x.png", "--render: cannot write /proc/x.png"),
+    ("--metrics", "/proc/m/x.json", "--metrics: cannot make the folder /proc/m"),
+    ("--output", "FILE/x.blend", "is not a folder"),
+    ("--output", "TMP", "is a folder"),
+])
+def test_unwritable_outputs_exit_2_before_baking(cli, option, path, says, tmp_path):
+    (tmp_path / "FILE").write_text("a file, not a folder")
+    path = path.replace("FILE", str(tmp_path / "FILE")).replace("TMP", str(tmp_path))
+    other = tmp_path / "other.blend"
+    args = BAKE + [option, path] + (["--output", other] if option != "--output" else [])
+    r = helpers.run_blender(cli, args, python_exit_code=False)
+    assert_failed(r, 2, says.replace("FILE", str(tmp_path / "FILE")))
+    assert "shoal: baking" not in r.stdout + r.stderr and "shoal: baked" not in r.stdout
+    assert not other.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["FILE"]
+
+
+def test_a_failed_save_exits_1_with_one_line(cli, tmp_path):
+    """Blender saves through OUT.blend@: a folder of that name makes the save itself fail,
+    after the path was found writable."""
+    out = tmp_path / "school.blend"
+    (tmp_path / "school.blend@").mkdir()
+    r = helpers.run_blender(cli, BAKE + ["--output", out], python_exit_code=False)
+    assert_failed(r, 1, "could not save %s" % out)
+    assert "shoal: baked" in r.stdout and not out.exists()
 
 
 # ---------------------------------------------------------------------------------------------
