@@ -19,6 +19,8 @@ COLLECTION``, ``--goal OBJECT`` (a curve: a path; else a point). ``--preset NAME
 one of the core's presets. ``--metrics out.json`` and ``--plot out.png`` write the school's
 metrics over time.
 
+``--render`` writes the format its extension names (.png, .jpg, .exr, .tif, .webp, ...).
+
 Every value given is checked before the bake (numbers finite and in their parameter's range,
 frames from 0, every output path writable). Exit status: 0 done; 1 the bake, save or render
 failed (settings saved in the scene that the core refuses included); 2 bad command line (a
@@ -49,6 +51,10 @@ FPS_RANGE = (0.001, 1000.0)
 #: Cycles' sample count and Blender's render size limits.
 MAX_SAMPLES = 2**24
 MAX_RESOLUTION = 65536
+#: Image file formats of ``--render``, by extension (every one exists from 3.4 to 5.2).
+RENDER_FORMATS = {".png": 'PNG', ".jpg": 'JPEG', ".jpeg": 'JPEG', ".exr": 'OPEN_EXR',
+                  ".tif": 'TIFF', ".tiff": 'TIFF', ".webp": 'WEBP', ".bmp": 'BMP',
+                  ".tga": 'TARGA', ".hdr": 'HDR'}
 
 
 class CliError(Exception):
@@ -146,6 +152,14 @@ def _vector(text):
     return values
 
 
+def _image_path(text):
+    ext = os.path.splitext(text)[1].lower()
+    if ext not in RENDER_FORMATS:
+        raise argparse.ArgumentTypeError(
+            "%s: the file name must end in one of %s" % (text, " ".join(sorted(RENDER_FORMATS))))
+    return text
+
+
 def build_parser():
     p = _Parser(prog="cli.py", add_help=True,
                 description="Bake a fish school into armatures (blender -b -P cli.py -- ...)")
@@ -189,7 +203,9 @@ def build_parser():
     p.add_argument("--plot", metavar="OUT.png",
                    help="draw the school's metrics over time to this PNG (needs matplotlib)")
     p.add_argument("--output", metavar="OUT.blend", help="save the baked scene here")
-    p.add_argument("--render", metavar="STILL.png", help="render a still (Cycles, CPU) here")
+    p.add_argument("--render", type=_image_path, metavar="STILL.png",
+                   help="render a still (Cycles, CPU) here; its format from the extension: "
+                   "%s" % ", ".join(sorted(RENDER_FORMATS)))
     p.add_argument("--render-frame", type=_whole(-MAX_FRAME, MAX_FRAME), metavar="FRAME",
                    help="frame to render (default: the last baked frame)")
     p.add_argument("--samples", type=_whole(1, MAX_SAMPLES), default=16,
@@ -440,7 +456,8 @@ def run(args):
         frame = args.render_frame if args.render_frame is not None else last
         try:
             render.stage(scene, school, frame, samples=args.samples,
-                         resolution=args.resolution)
+                         resolution=args.resolution,
+                         file_format=RENDER_FORMATS[os.path.splitext(args.render)[1].lower()])
         except ValueError as exc:
             raise CliError(EXIT_FAILED, str(exc))
     if args.output:

@@ -80,7 +80,7 @@ def _water_world(scene):
         background.inputs["Strength"].default_value = 1.0
 
 
-def setup_cycles(scene, samples, resolution):
+def setup_cycles(scene, samples, resolution, file_format='PNG'):
     scene.render.engine = 'CYCLES'
     scene.cycles.device = 'CPU'
     scene.cycles.samples = samples
@@ -90,16 +90,17 @@ def setup_cycles(scene, samples, resolution):
         scene.cycles.use_adaptive_sampling = True
     scene.render.resolution_x, scene.render.resolution_y = resolution
     scene.render.resolution_percentage = 100
-    scene.render.image_settings.file_format = 'PNG'
+    scene.render.image_settings.file_format = file_format  # its colour mode follows
     scene.render.film_transparent = False
 
 
-def stage(scene, school_name, frame, samples=16, resolution=(960, 540)):
-    """Ready ``scene`` to render school ``school_name`` at ``frame``."""
+def stage(scene, school_name, frame, samples=16, resolution=(960, 540), file_format='PNG'):
+    """Ready ``scene`` to render school ``school_name`` at ``frame``, to an image of
+    ``file_format`` (an ImageFormatSettings.file_format: 'PNG', 'JPEG', 'OPEN_EXR', ...)."""
     collection = next((c for c in bpy.data.collections if c.get(bake.TAG) == school_name), None)
     if collection is None:
         raise ValueError("no baked school named %r to render" % school_name)
-    setup_cycles(scene, samples, resolution)
+    setup_cycles(scene, samples, resolution, file_format)
     scene.frame_set(frame)
     points, reach = school_points(collection.name)
     aim_camera(scene, points, reach)
@@ -108,5 +109,7 @@ def stage(scene, school_name, frame, samples=16, resolution=(960, 540)):
 
 
 def render_still(scene, filepath):
+    """Render the current frame to exactly ``filepath`` (no extension added or changed)."""
     scene.render.filepath = filepath
+    scene.render.use_file_extension = False
     bpy.ops.render.render(write_still=True, scene=scene.name)

@@ -97,6 +97,8 @@ BAKE = ["--fish", 3, "--frames", "1-3", "--body", "none"]
     (["--frames", "1-2000000"], "--frames: frames end at 1048574 at the latest"),
     (["--samples", 0], "--samples: wants a whole number from 1 to"),
     (["--resolution", "100000x10"], "--resolution: wants a width and height from 4 to"),
+    (["--render", "still.gif"], "--render: still.gif: the file name must end in one of"),
+    (["--render", "still"], "--render: still: the file name must end in one of"),
 ])
 def test_bad_values_exit_2_before_baking(cli, args, says, tmp_path):
     out = tmp_path / "never.blend"
@@ -142,6 +144,26 @@ def test_a_failed_save_exits_1_with_one_line(cli, tmp_path):
     r = helpers.run_blender(cli, BAKE + ["--output", out], python_exit_code=False)
     assert_failed(r, 1, "could not save %s" % out)
     assert "shoal: baked" in r.stdout and not out.exists()
+
+
+@pytest.mark.parametrize("name,magic", [
+    ("still.png", (b"\x89PNG\r\n\x1a\n",)),
+    ("still.jpg", (b"\xff\xd8\xff",)),
+    ("still.JPEG", (b"\xff\xd8\xff",)),
+    ("still.exr", (b"v/1\x01",)),
+    ("still.tif", (b"II*\x00", b"MM\x00*")),
+    ("still.webp", (b"RIFF",)),
+])
+def test_render_format_follows_the_extension(cli, name, magic, tmp_path):
+    still = tmp_path / name
+    r = helpers.run_blender(cli, BAKE + ["--render", still, "--resolution", "32x18",
+                                         "--samples", 1], python_exit_code=False)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "shoal: rendered %s" % still in r.stdout
+    assert [p.name for p in tmp_path.iterdir()] == [name]  # that file, no other
+    with open(still, "rb") as f:
+        head = f.read(8)
+    assert any(head.startswith(m) for m in magic), head
 
 
 # ---------------------------------------------------------------------------------------------
