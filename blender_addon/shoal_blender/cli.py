@@ -277,9 +277,11 @@ def _package_of_operator():
     return importlib.import_module(module.rpartition(".")[0])
 
 
-def ensure_addon():
+def ensure_addon(cleanup):
     """The add-on's package, enabled: already enabled, else installed (classic or extension),
-    else the package this script sits in. CliError(3) if the core does not load."""
+    else the package this script sits in. CliError(3) if the core does not load. What it
+    enables or registers, it appends the undoing of to ``cleanup``: the bpy module 4.5 hangs at
+    exit (and 4.2 crashes) while an operator registered by hand is still registered."""
     import addon_utils
 
     if not hasattr(bpy.types, "SHOAL_OT_bake_school"):
@@ -288,12 +290,14 @@ def ensure_addon():
         for name in names:
             addon_utils.enable(name, default_set=False)
             if name in sys.modules:
+                cleanup.append(lambda name=name: addon_utils.disable(name, default_set=False))
                 break
         else:
             here = os.path.dirname(os.path.abspath(__file__))
             if os.path.isfile(os.path.join(here, "__init__.py")):
                 sys.path.insert(0, os.path.dirname(here))
                 package = importlib.import_module(os.path.basename(here))
+                cleanup.append(package.unregister)
                 package.register()
     if not hasattr(bpy.types, "SHOAL_OT_bake_school"):
         reason = "the shoal_blender add-on is not installed in this Blender"
@@ -372,11 +376,11 @@ def _open(path):
         raise CliError(EXIT_FAILED, "--open: could not open %s" % path)
 
 
-def run(args):
+def run(args, cleanup):
     check_paths(args)
     if args.open:
         _open(args.open)
-    package = ensure_addon()
+    package = ensure_addon(cleanup)
     scene = bpy.context.scene
     if args.preset is not None:
         presets = importlib.import_module(package.__name__ + ".compat").core().PRESETS
@@ -486,15 +490,23 @@ def run(args):
 def main(argv=None):
     """Run the command line; returns its exit status. Whatever happens, one line on stderr
     for a failure, never a traceback (Blender's ``-P`` without ``--python-exit-code`` would
-    exit 0 after one)."""
+    exit 0 after one), and what was registered is unregistered again."""
+    cleanup = []
     try:
         args = build_parser().parse_args(script_args(sys.argv if argv is None else argv))
-        return run(args)
+        return run(args, cleanup)
     except CliError as exc:
         return _fail(exc.status, str(exc))
     except Exception as exc:  # a defect: still one line and a failed status
         return _fail(EXIT_FAILED, "unexpected %s: %s" % (type(exc).__name__,
                                                           _operator_message(exc)))
+    finally:
+        while cleanup:
+            try:
+                cleanup.pop()()
+            except Exception as exc:
+                print("shoal: warning: could not unregister the add-on: %s" % exc,
+                      file=sys.stderr, flush=True)
 
 
 def _fail(status, message):
@@ -502,5 +514,34 @@ def _fail(status, message):
     return status
 
 
+def _in_bpy_module():
+    """True under the bpy module (a Python that imports bpy), False in Blender (-P)."""
+    return bool(getattr(bpy.app, "module", False)) or not bpy.app.binary_path or \
+        os.path.basename(bpy.app.binary_path).startswith("python")
+
+
+def exit_with(status):
+    """Exit with ``status``. In Blender (``-P``) sys.exit ends Blender with it. Under the bpy
+    module, Python's own exit is not safe: bpy 4.2.23 crashes (status 139) in its C++ static
+    destructors once a class with a PointerProperty poll was ever registered, even after
+    unregistering it; so run the atexit handlers (bpy's WM_exit among them) while Python is
+    still alive, remove Blender's session temp folder (which the destructors would), and end
+    the process there."""
+    if not _in_bpy_module():
+        sys.exit(status)
+    import atexit
+    import shutil
+
+    tempdir = bpy.app.tempdir
+    try:
+        atexit._run_exitfuncs()
+    finally:
+        if tempdir and os.path.basename(os.path.dirname(tempdir)).startswith("blender_"):
+            shutil.rmtree(tempdir, ignore_errors=True)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    exit_with(main())

@@ -2,6 +2,7 @@
 
 import json
 import os
+import zipfile
 
 import bpy
 import pytest
@@ -164,6 +165,26 @@ def test_render_format_follows_the_extension(cli, name, magic, tmp_path):
     with open(still, "rb") as f:
         head = f.read(8)
     assert any(head.startswith(m) for m in magic), head
+
+
+def test_runs_and_exits_from_an_unzipped_add_on(cli, zip_path, tmp_path):
+    """cli.py of an unzipped copy, with nothing installed: it registers the add-on itself,
+    and must unregister it again (the bpy module 4.5 hung at exit, 4.2 crashed)."""
+    folder = tmp_path / "unzipped" / "shoal_blender"
+    with zipfile.ZipFile(zip_path) as zf:  # an extension's files are at the zip's top
+        zf.extractall(folder if helpers.is_extension_zip(zip_path) else folder.parent)
+    script = str(folder / "cli.py")
+    env = {}
+    for var in ("BLENDER_USER_CONFIG", "BLENDER_USER_SCRIPTS", "BLENDER_USER_EXTENSIONS"):
+        env[var] = str(tmp_path / "user" / var.lower())
+        os.makedirs(env[var])
+    out = tmp_path / "school.blend"
+    r = helpers.run_blender(script, BAKE + ["--output", out], env=env, timeout=180,
+                            python_exit_code=False)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "shoal: saved %s" % out in r.stdout and out.is_file()
+    r = helpers.run_blender(script, ["--fish", 0], env=env, timeout=180, python_exit_code=False)
+    assert_failed(r, 2, "--fish: wants a whole number from 1 to 1000000, got 0")
 
 
 # ---------------------------------------------------------------------------------------------
