@@ -24,6 +24,7 @@ add_library(shoal_core STATIC
   cpp/motion.cpp
   cpp/navigation_field.cpp
   cpp/nearest_neighbours.cpp
+  cpp/number_text.cpp
   cpp/neighbour_lists.cpp
   cpp/params.cpp
   cpp/school.cpp

@@ -1,19 +1,13 @@
 #include "params.h"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
+
+#include "number_text.h"
 
 namespace shoal {
 
 namespace {
-
-std::string format_value(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
 
 [[noreturn]] void fail(const std::string& what) { throw std::invalid_argument(what); }
 
@@ -25,26 +19,26 @@ const ParamInfo* find_info(const std::string& name) {
 }
 
 void require_finite(const char* name, double v) {
-  if (!std::isfinite(v)) fail(std::string(name) + " must be finite, got " + format_value(v));
+  if (!std::isfinite(v)) fail(std::string(name) + " must be finite, got " + number_text(v));
 }
 
 void validate_boundary(const SchoolParams& p) {
   const int shape = static_cast<int>(p.boundary);
-  if (shape < 0 || shape > 2) fail("boundary must be none, box or sphere, got " + format_value(shape));
+  if (shape < 0 || shape > 2) fail("boundary must be none, box or sphere, got " + std::to_string(shape));
   for (int a = 0; a < 3; ++a) {
     require_finite("spawn_center", p.spawn_center[a]);
     require_finite("boundary_center", p.boundary_center[a]);
     require_finite("boundary_size", p.boundary_size[a]);
     if (p.boundary_size[a] <= 0.0) {
-      fail("boundary_size must be positive (m), got " + format_value(p.boundary_size[a]));
+      fail("boundary_size must be positive (m), got " + number_text(p.boundary_size[a]));
     }
   }
 }
 
 void require_order(const char* low_name, double low, const char* high_name, double high) {
   if (low > high) {
-    fail(std::string(low_name) + " (" + format_value(low) + ") must not exceed " + high_name +
-         " (" + format_value(high) + ")");
+    fail(std::string(low_name) + " (" + number_text(low) + ") must not exceed " + high_name +
+         " (" + number_text(high) + ")");
   }
 }
 
@@ -92,12 +86,12 @@ void validate_param(const std::string& name, double value) {
   const ParamInfo* info = find_info(name);
   if (info == nullptr) fail("unknown parameter " + name);
   const std::string unit = info->unit[0] ? std::string(" ") + info->unit : std::string();
-  const std::string range = "[" + format_value(info->min) + ", " + format_value(info->max) + "]";
+  const std::string range = "[" + number_text(info->min) + ", " + number_text(info->max) + "]";
   if (!(value >= info->min && value <= info->max)) {  // also rejects NaN
-    fail(name + " must be in " + range + unit + ", got " + format_value(value));
+    fail(name + " must be in " + range + unit + ", got " + number_text(value));
   }
   if (std::string(info->type) != "real" && value != std::floor(value)) {
-    fail(name + " must be a whole number in " + range + ", got " + format_value(value));
+    fail(name + " must be a whole number in " + range + ", got " + number_text(value));
   }
 }
 

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "number_text.h"
 #include "random.h"
 #include "simd_path.h"
 
@@ -377,7 +378,7 @@ void School::substep(float dt) {
 
 void School::step(double dt_s) {
   if (!(dt_s > 0.0 && dt_s <= kMaxStep)) {
-    throw std::invalid_argument("dt must be in (0, " + std::to_string(int(kMaxStep)) + "] s, got " + std::to_string(dt_s));
+    throw std::invalid_argument("dt must be in (0, " + number_text(kMaxStep) + "] s, got " + number_text(dt_s));
   }
   const int pieces = int(std::ceil(dt_s / params_.max_substep - 1e-9));
   const float dt = float(dt_s / pieces);
@@ -392,7 +393,7 @@ void School::step(double dt_s) {
 
 void School::advance(int frames, double fps) {
   if (frames < 0) throw std::invalid_argument("frames must be at least 0, got " + std::to_string(frames));
-  if (!(fps > 0.0 && fps <= 1000.0)) throw std::invalid_argument("fps must be in (0, 1000], got " + std::to_string(fps));
+  if (!(fps > 0.0 && fps <= 1000.0)) throw std::invalid_argument("fps must be in (0, 1000], got " + number_text(fps));
   for (int f = 0; f < frames; ++f) step(1.0 / fps);
 }
 

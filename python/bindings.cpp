@@ -16,6 +16,7 @@
 
 #include "navigation_field.h"
 #include "nearest_neighbours.h"
+#include "number_text.h"
 #include "params.h"
 #include "school.h"
 #include "simd_path.h"
@@ -117,7 +118,7 @@ std::vector<shoal::Predator> predators_from(const py::object& positions, const p
       throw py::value_error("predator " + std::to_string(k) + " has a non-finite position or velocity");
     }
     if (!(out[k].radius >= 0.0f && std::isfinite(out[k].radius))) {
-      throw py::value_error("predator radii must be finite and >= 0 (m), got " + std::to_string(out[k].radius));
+      throw py::value_error("predator radii must be finite and >= 0 (m), got " + shoal::number_text(out[k].radius));
     }
   }
   return out;
@@ -394,8 +395,8 @@ py::dict simulate(const SchoolParams& params, int frames, double fps, double war
                   const py::object& obstacles, const py::object& container, const py::object& predator_paths,
                   const py::object& predator_radii, const py::object& goal_points, bool goal_loop) {
   if (frames < 1) throw py::value_error("frames must be at least 1, got " + std::to_string(frames));
-  if (!(fps > 0.0 && fps <= 1000.0)) throw py::value_error("fps must be in (0, 1000], got " + std::to_string(fps));
-  if (!(warmup >= 0.0 && warmup <= 3600.0)) throw py::value_error("warmup must be in [0, 3600] s, got " + std::to_string(warmup));
+  if (!(fps > 0.0 && fps <= 1000.0)) throw py::value_error("fps must be in (0, 1000], got " + shoal::number_text(fps));
+  if (!(warmup >= 0.0 && warmup <= 3600.0)) throw py::value_error("warmup must be in [0, 3600] s, got " + shoal::number_text(warmup));
   // Predator paths: (P, frames, 3) float32, a position per recorded frame.
   const py::ssize_t predators = predator_paths.is_none() ? 0 : py::reinterpret_borrow<py::array>(predator_paths).shape(0);
   FloatArray paths = predators ? checked_array("predator paths", predator_paths, {predators, py::ssize_t(frames), 3}) : FloatArray();
@@ -412,7 +413,7 @@ py::dict simulate(const SchoolParams& params, int frames, double fps, double war
   for (py::ssize_t k = 0; k < predators; ++k) {
     hunters[k].radius = radii.at(k);
     if (!(hunters[k].radius >= 0.0f && std::isfinite(hunters[k].radius))) {
-      throw py::value_error("predator radii must be finite and >= 0 (m), got " + std::to_string(hunters[k].radius));
+      throw py::value_error("predator radii must be finite and >= 0 (m), got " + shoal::number_text(hunters[k].radius));
     }
     for (py::ssize_t q = 0; q < f; ++q) {
       if (!std::isfinite(paths.at(k, q, 0) + paths.at(k, q, 1) + paths.at(k, q, 2))) {

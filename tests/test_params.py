@@ -2,7 +2,9 @@
 
 import math
 import pickle
+import re
 
+import numpy as np
 import pytest
 
 import shoal
@@ -105,3 +107,40 @@ def test_inconsistent_pairs_are_rejected_when_the_school_is_made(kw, match):
 def test_bad_boundary(kw, match):
     with pytest.raises(ValueError, match=match):
         shoal.SchoolParams(**kw)
+
+
+def python_number(value):
+    """How a message should write a number: Python's repr, a whole number without '.0'."""
+    text = repr(float(value))
+    return text[:-2] if text.endswith(".0") else text
+
+
+@pytest.mark.parametrize("row", FIELDS, ids=[r["name"] for r in FIELDS])
+def test_messages_write_the_range_and_the_value_as_python_does(row):
+    name, unit = row["name"], f" {row['unit']}" if row["unit"] else ""
+    range_text = f"[{python_number(row['min'])}, {python_number(row['max'])}]{unit}"
+    above = row["max"] + (0.1 if row["type"] == "real" else 1.0)
+    for value in [math.nan, math.inf, -math.inf, 3.4028234663852886e38, above]:
+        with pytest.raises(ValueError) as info:
+            shoal.SchoolParams(**{name: value})
+        assert str(info.value) == f"{name} must be in {range_text}, got {python_number(value)}"
+
+
+@pytest.mark.parametrize("value, text", [(-0.001, "-0.001"), (-1e-5, "-1e-05"), (1000.5, "1000.5"), (3.4e38, "3.4e+38"),
+                                         (math.inf, "inf"), (-math.inf, "-inf"), (math.nan, "nan"), (2.5e16, "2.5e+16"),
+                                         (-12.0, "-12")])
+def test_step_and_frame_rate_messages_write_numbers_shortest(value, text):
+    school = shoal.School(shoal.SchoolParams(count=3))
+    with pytest.raises(ValueError, match=rf"^fps must be in \(0, 1000\], got {re.escape(text)}$"):
+        school.advance(1, value)
+    with pytest.raises(ValueError, match=rf"^dt must be in \(0, 60\] s, got {re.escape(text)}$"):
+        school.step(value)
+    with pytest.raises(ValueError, match=rf"^fps must be in \(0, 1000\], got {re.escape(text)}$"):
+        shoal.simulate(shoal.SchoolParams(count=3), 2, fps=value)
+
+
+def test_a_float32_value_is_written_as_the_float_it_is():
+    school = shoal.School(shoal.SchoolParams(count=3))
+    zeros = np.zeros((1, 3), np.float32)
+    with pytest.raises(ValueError, match=r"^predator radii must be finite and >= 0 \(m\), got -0.1$"):
+        school.set_predators(zeros, zeros, np.array([-0.1], np.float32))
