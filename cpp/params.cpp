@@ -22,12 +22,33 @@ void require_finite(const char* name, double v) {
   if (!std::isfinite(v)) fail(std::string(name) + " must be finite, got " + number_text(v));
 }
 
+template <class Real>
+void require_point(const std::string& name, const Real* xyz, const std::string& where) {
+  bool inside = true;
+  for (int a = 0; a < 3; ++a) inside = inside && std::fabs(double(xyz[a])) <= kMaxCoordinate;  // false for NaN
+  if (inside) return;
+  const std::string bound = number_text(kMaxCoordinate);
+  fail(name + " must be finite and within [-" + bound + ", " + bound + "] m on each axis, got (" +
+       number_text(xyz[0]) + ", " + number_text(xyz[1]) + ", " + number_text(xyz[2]) + ")" + where);
+}
+
+// The sphere the fish are scattered in lies within the range too.
+void require_spawn_sphere(const SchoolParams& p) {
+  for (int a = 0; a < 3; ++a) {
+    if (std::fabs(p.spawn_center[a]) + p.spawn_radius <= kMaxCoordinate) continue;
+    const std::string bound = number_text(kMaxCoordinate);
+    fail("spawn_center +- spawn_radius must lie within [-" + bound + ", " + bound + "] m on each axis, got " +
+         number_text(p.spawn_center[a]) + " +- " + number_text(p.spawn_radius));
+  }
+}
+
 void validate_boundary(const SchoolParams& p) {
   const int shape = static_cast<int>(p.boundary);
   if (shape < 0 || shape > 2) fail("boundary must be none, box or sphere, got " + std::to_string(shape));
+  validate_point("spawn_center", p.spawn_center);
+  validate_point("boundary_center", p.boundary_center);
+  require_spawn_sphere(p);
   for (int a = 0; a < 3; ++a) {
-    require_finite("spawn_center", p.spawn_center[a]);
-    require_finite("boundary_center", p.boundary_center[a]);
     require_finite("boundary_size", p.boundary_size[a]);
     if (p.boundary_size[a] <= 0.0) {
       fail("boundary_size must be positive (m), got " + number_text(p.boundary_size[a]));
@@ -93,6 +114,14 @@ void validate_param(const std::string& name, double value) {
   if (std::string(info->type) != "real" && value != std::floor(value)) {
     fail(name + " must be a whole number in " + range + ", got " + number_text(value));
   }
+}
+
+void validate_point(const std::string& name, const double* xyz, const std::string& where) {
+  require_point(name, xyz, where);
+}
+
+void validate_point(const std::string& name, const float* xyz, const std::string& where) {
+  require_point(name, xyz, where);
 }
 
 void validate(const SchoolParams& p) {

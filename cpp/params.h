@@ -17,6 +17,17 @@ namespace shoal {
 /// Upper bound on the number of fish in one school (memory: about 300 bytes per fish).
 constexpr int kMaxCount = 1000000;
 
+// The core holds positions in float32, whose 24-bit significand spaces the numbers between
+// 2^13 and 2^14 m (8,192 - 16,384 m) 2^(13 - 23) = 2^-10 m, about 1 mm, apart. A fish moves
+// 0.005 - 0.02 m a substep (a default 0.2 m fish: 2 L/s for 0.01 s, 4 mm): at 10,000 m that is
+// still four or more spacings, so its move keeps three quarters of its precision and the
+// school swims as it does at the origin (tests/test_coordinate_range.py); at 100,000 m
+// (spacing 8 mm) the same move rounds to 0 or 8 mm and the school stalls. So every position
+// the core takes (the spawn and container centres, the spawn sphere, mesh vertices, goal
+// points, predators, set_state) lies within this of the origin on each axis. Fish smaller or
+// slower than a default one want to stay nearer.
+constexpr double kMaxCoordinate = 10000.0;  // m
+
 enum class BoundaryShape : int { kNone = 0, kBox = 1, kSphere = 2 };
 
 // X(name, type, default, min, max, unit, description)
@@ -107,7 +118,7 @@ enum class BoundaryShape : int { kNone = 0, kBox = 1, kSphere = 2 };
   X(turn_smoothing, REAL, 0.15, 0.0, 5.0, "s",                                                   \
     "time constant of the yaw rate that drives bank and bend")                                   \
   X(wander, REAL, 0.3, 0.0, 10.0, "rad/s^0.5", "random heading drift (rotational diffusion)")     \
-  X(spawn_radius, REAL, 0.0, 0.0, 1e6, "m",                                                      \
+  X(spawn_radius, REAL, 0.0, 0.0, kMaxCoordinate, "m",                                           \
     "radius of the sphere the fish start in; 0 = sized for the optimal distance")                \
   X(heading_spread, REAL, 0.25, 0.0, 3.15, "rad",                                                 \
     "initial headings lie within this angle of +X (pi = every direction)")                       \
@@ -154,11 +165,12 @@ struct SchoolParams {
 
   /// Container the school is kept inside; kNone = open water.
   BoundaryShape boundary = BoundaryShape::kNone;
-  /// Container centre, m.
+  /// Container centre, m, each coordinate within +-kMaxCoordinate.
   double boundary_center[3] = {0.0, 0.0, 0.0};
   /// Box half-extents, m; for a sphere only [0] is used, as its radius.
   double boundary_size[3] = {10.0, 10.0, 10.0};
-  /// Point the school spawns around, m.
+  /// Point the school spawns around, m, each coordinate within +-kMaxCoordinate (with the
+  /// spawn sphere, spawn_radius).
   double spawn_center[3] = {0.0, 0.0, 0.0};
 };
 
@@ -186,5 +198,11 @@ void validate(const SchoolParams& p);
 
 /// Checks one value against its row in the table; throws std::invalid_argument if it fails.
 void validate_param(const std::string& name, double value);
+
+/// Throws std::invalid_argument "<name> must be finite and within [-10000, 10000] m on each
+/// axis, got (x, y, z)<where>" unless every coordinate of xyz is within kMaxCoordinate;
+/// `where` says which one of several, such as " for fish 3".
+void validate_point(const std::string& name, const double* xyz, const std::string& where = "");
+void validate_point(const std::string& name, const float* xyz, const std::string& where = "");
 
 }  // namespace shoal

@@ -487,8 +487,8 @@ void School::write_sensed(float* out) const {
 
 void School::set_state(const float* positions, const float* velocities) {
   const int n = count();
+  for (int i = 0; i < n; ++i) validate_point("positions", positions + 3 * i, " for fish " + std::to_string(i));
   for (int i = 0; i < 3 * n; ++i) {
-    if (!std::isfinite(positions[i])) throw std::invalid_argument("positions must be finite");
     if (!std::isfinite(velocities[i])) throw std::invalid_argument("velocities must be finite");
   }
   for (int i = 0; i < n; ++i) {

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "params.h"
+
 namespace shoal {
 
 namespace {
@@ -88,9 +90,7 @@ bool segment_meets_box(const glm::vec3& o, const glm::vec3& inv_d, float t_max, 
 }  // namespace
 
 TriangleMesh::TriangleMesh(const float* vertices, int vertex_count, const std::int32_t* triangles, int triangle_count) {
-  for (int i = 0; i < 3 * vertex_count; ++i) {
-    if (!std::isfinite(vertices[i])) throw std::invalid_argument("obstacle vertices must be finite");
-  }
+  for (int i = 0; i < vertex_count; ++i) validate_point("obstacle vertices", vertices + 3 * i, " at vertex " + std::to_string(i));
   triangles_.reserve(triangle_count);
   for (int t = 0; t < triangle_count; ++t) {
     glm::vec3 corner[3];

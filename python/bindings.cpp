@@ -113,9 +113,9 @@ std::vector<shoal::Predator> predators_from(const py::object& positions, const p
       out[k].velocity[a] = v.at(k, a);
     }
     out[k].radius = r.at(k);
-    if (!(std::isfinite(out[k].position.x + out[k].position.y + out[k].position.z) &&
-          std::isfinite(out[k].velocity.x + out[k].velocity.y + out[k].velocity.z))) {
-      throw py::value_error("predator " + std::to_string(k) + " has a non-finite position or velocity");
+    shoal::validate_point("predator positions", &out[k].position.x, " for predator " + std::to_string(k));
+    if (!std::isfinite(out[k].velocity.x + out[k].velocity.y + out[k].velocity.z)) {
+      throw py::value_error("predator " + std::to_string(k) + " has a non-finite velocity");
     }
     if (!(out[k].radius >= 0.0f && std::isfinite(out[k].radius))) {
       throw py::value_error("predator radii must be finite and >= 0 (m), got " + shoal::number_text(out[k].radius));
@@ -131,7 +131,7 @@ shoal::Goal goal_from(const py::object& points, bool loop) {
   const auto p = checked_rows<float>("goal points", points, 3);
   for (py::ssize_t k = 0; k < p.shape(0); ++k) {
     const glm::vec3 q(p.at(k, 0), p.at(k, 1), p.at(k, 2));
-    if (!std::isfinite(q.x + q.y + q.z)) throw py::value_error("goal points must be finite (point " + std::to_string(k) + ")");
+    shoal::validate_point("goal points", &q.x, " for point " + std::to_string(k));
     goal.points.push_back(q);
   }
   return goal;
@@ -202,11 +202,11 @@ void set_vector(const char* name, double* out, const py::handle& value) {
   if (v.size() != 3) {
     throw py::value_error(std::string(name) + " must be 3 numbers (m), got " + std::to_string(v.size()));
   }
-  for (int a = 0; a < 3; ++a) {
+  const bool size = std::string(name) == "boundary_size";
+  if (!size) shoal::validate_point(name, v.data());  // a point
+  for (int a = 0; a < 3 && size; ++a) {
     if (!std::isfinite(v[a])) throw py::value_error(std::string(name) + " must be finite, got " + std::string(py::repr(value)));
-    if (std::string(name) == "boundary_size" && v[a] <= 0.0) {
-      throw py::value_error("boundary_size must be positive (m), got " + std::string(py::repr(value)));
-    }
+    if (v[a] <= 0.0) throw py::value_error("boundary_size must be positive (m), got " + std::string(py::repr(value)));
   }
   for (int a = 0; a < 3; ++a) out[a] = v[a];
 }
@@ -302,14 +302,17 @@ infinite values raise ValueError naming the parameter and its allowed range.)doc
       "container the school is kept in: 'none', 'box' or 'sphere'");
   cls.def_property(
       "boundary_center", [](const SchoolParams& p) { return py::make_tuple(p.boundary_center[0], p.boundary_center[1], p.boundary_center[2]); },
-      [](SchoolParams& p, const py::object& v) { set_field(p, "boundary_center", v); }, "container centre [m]");
+      [](SchoolParams& p, const py::object& v) { set_field(p, "boundary_center", v); },
+      "container centre [m], each coordinate within +-MAX_COORDINATE (10,000 m)");
   cls.def_property(
       "boundary_size", [](const SchoolParams& p) { return py::make_tuple(p.boundary_size[0], p.boundary_size[1], p.boundary_size[2]); },
       [](SchoolParams& p, const py::object& v) { set_field(p, "boundary_size", v); },
       "box half-extents, or the sphere's radius as the first number [m]");
   cls.def_property(
       "spawn_center", [](const SchoolParams& p) { return py::make_tuple(p.spawn_center[0], p.spawn_center[1], p.spawn_center[2]); },
-      [](SchoolParams& p, const py::object& v) { set_field(p, "spawn_center", v); }, "point the school spawns around [m]");
+      [](SchoolParams& p, const py::object& v) { set_field(p, "spawn_center", v); },
+      "point the school spawns around [m], each coordinate within +-MAX_COORDINATE (10,000 m), with the spawn "
+      "sphere (spawn_radius)");
   cls.def_static("fields", &field_table, "Each scalar parameter: name, type, default, min, max, unit, doc.");
   cls.def("to_dict", &params_to_dict, "Every parameter by name.");
   cls.def("validate", [](const SchoolParams& p) { shoal::validate(p); },
@@ -416,9 +419,7 @@ py::dict simulate(const SchoolParams& params, int frames, double fps, double war
       throw py::value_error("predator radii must be finite and >= 0 (m), got " + shoal::number_text(hunters[k].radius));
     }
     for (py::ssize_t q = 0; q < f; ++q) {
-      if (!std::isfinite(paths.at(k, q, 0) + paths.at(k, q, 1) + paths.at(k, q, 2))) {
-        throw py::value_error("predator " + std::to_string(k) + " has a non-finite position at frame " + std::to_string(q));
-      }
+      shoal::validate_point("predator positions", paths.data(k, q), " for predator " + std::to_string(k) + " at frame " + std::to_string(q));
     }
   }
   FloatArray positions({f, n, py::ssize_t(3)}), velocities({f, n, py::ssize_t(3)}), orientations({f, n, py::ssize_t(4)}),
@@ -464,7 +465,7 @@ py::dict simulate(const SchoolParams& params, int frames, double fps, double war
 glm::vec3 point_from(const char* name, const py::handle& value) {
   const FloatArray a = checked_array(name, value, {3});
   const glm::vec3 p(a.at(0), a.at(1), a.at(2));
-  if (!std::isfinite(p.x + p.y + p.z)) throw py::value_error(std::string(name) + " must be finite");
+  shoal::validate_point(name, &p.x);
   return p;
 }
 
@@ -614,6 +615,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("BONE_COUNT") = shoal::kBoneCount;
   m.attr("SNOUT_OFFSET") = shoal::kSnoutOffset;
   m.attr("MAX_COUNT") = shoal::kMaxCount;
+  m.attr("MAX_COORDINATE") = shoal::kMaxCoordinate;
   m.def("bone_length_fractions", [] {
     const auto f = shoal::bone_length_fractions();
     return std::vector<double>(f.begin(), f.end());

@@ -8,6 +8,7 @@ metrics, and needs nothing but numpy. Conventions (axes, bones, units): docs/con
 
 from ._core import (
     BONE_COUNT,
+    MAX_COORDINATE,
     MAX_COUNT,
     SNOUT_OFFSET,
     NavigationField,
@@ -30,6 +31,7 @@ __all__ = [
     "BONE_COUNT",
     "DTYPE",
     "Goal",
+    "MAX_COORDINATE",
     "MAX_COUNT",
     "NavigationField",
     "Obstacles",

@@ -11,6 +11,7 @@ import numpy.typing as npt
 BONE_COUNT: int
 SNOUT_OFFSET: float
 MAX_COUNT: int
+MAX_COORDINATE: float  # [m] every position the core takes lies within +- this on each axis
 
 Float32Array = npt.NDArray[np.float32]
 Int32Array = npt.NDArray[np.int32]
@@ -76,9 +77,9 @@ class SchoolParams:
     nav_cell_size: float  # cell of the goal's navigation field round obstacles (finer: sees narrower gaps, costs more) [L]
     max_substep: float  # longest integration step; longer steps are split [s]
     boundary: str  # 'none', 'box' or 'sphere'
-    boundary_center: Vec3  # [m]
+    boundary_center: Vec3  # each coordinate within +-MAX_COORDINATE [m]
     boundary_size: Vec3  # box half-extents, or the sphere's radius first [m]
-    spawn_center: Vec3  # [m]
+    spawn_center: Vec3  # each coordinate within +-MAX_COORDINATE, with spawn_radius [m]
     def __init__(self, *, count: int = ..., seed: int = ..., body_length: float = ..., body_length_spread: float = ..., swimming_number: float = ..., swimming_number_spread: float = ..., min_tail_beat_frequency: float = ..., max_tail_beat_frequency: float = ..., tail_amplitude: float = ..., wavelength: float = ..., cruise_speed: float = ..., min_speed: float = ..., max_speed: float = ..., drag: float = ..., alignment: float = ..., spacing: float = ..., attraction: float = ..., centring: float = ..., centring_slack: float = ..., anchoring: float = ..., avoidance: float = ..., optimal_distance: float = ..., collision_distance: float = ..., perception_radius: float = ..., field_of_view: float = ..., max_acceleration: float = ..., min_turn_radius: float = ..., max_turn_rate: float = ..., max_pitch: float = ..., max_bank: float = ..., bank_gain: float = ..., turn_bend: float = ..., max_bend: float = ..., turn_smoothing: float = ..., wander: float = ..., spawn_radius: float = ..., heading_spread: float = ..., boundary_strength: float = ..., boundary_margin: float = ..., obstacle_lookahead: float = ..., predator_reaction_distance: float = ..., burst_speed: float = ..., flee_rate: float = ..., escape_acceleration: float = ..., min_approach: float = ..., threat_compaction: float = ..., threat_cohesion: float = ..., threat_memory: float = ..., goal_strength: float = ..., goal_lookahead: float = ..., goal_radius: float = ..., nav_cell_size: float = ..., max_substep: float = ..., boundary: str = ..., boundary_center: Sequence[float] = ..., boundary_size: Sequence[float] = ..., spawn_center: Sequence[float] = ...) -> None: ...
     @staticmethod
     def fields() -> list[dict[str, Any]]: ...

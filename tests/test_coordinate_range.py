@@ -1,0 +1,79 @@
+"""Every position the core takes lies within 10,000 m of the origin on each axis (params.h,
+kMaxCoordinate): beyond it float32 cannot hold a fish's substep. A point past the bound, or
+infinite (Blender clamps inf to FLT_MAX, 3.4e38), is a ValueError naming it and the range."""
+
+import numpy as np
+import pytest
+
+import meshes
+import shoal
+
+RANGE = r"must be finite and within \[-10000, 10000\] m on each axis"
+FAR = [1e30, 3.4028234663852886e38, 10000.5, -2e4]
+
+
+@pytest.mark.parametrize("name", ["boundary_center", "spawn_center"])
+@pytest.mark.parametrize("x", FAR)
+def test_params_points_out_of_range(name, x):
+    with pytest.raises(ValueError, match=rf"^{name} {RANGE}, got \("):
+        shoal.SchoolParams(**{name: (0.0, x, 0.0)})
+    params = shoal.SchoolParams()
+    with pytest.raises(ValueError, match=rf"^{name} {RANGE}"):
+        setattr(params, name, (x, 0.0, 0.0))
+    assert getattr(params, name) == (0.0, 0.0, 0.0)
+
+
+def test_the_spawn_sphere_lies_within_the_range():
+    with pytest.raises(ValueError, match=r"spawn_radius must be in \[0, 10000\] m"):
+        shoal.SchoolParams(spawn_radius=1e5)
+    params = shoal.SchoolParams(count=5, spawn_center=(9000.0, 0, 0), spawn_radius=2000.0)
+    with pytest.raises(ValueError, match=r"spawn_center \+- spawn_radius .* \[-10000, 10000\] m"):
+        shoal.School(params)
+
+
+def test_a_school_at_the_bound_swims_as_one_at_the_origin():
+    # The bound's reason (params.h): at 10,000 m float32 still holds a substep's move to a
+    # quarter of a millimetre, so the school's mean speed is what it is at the origin.
+    params = shoal.SchoolParams(count=50, seed=3)
+    here = shoal.simulate(params, 48)
+    there = shoal.simulate(params.replace(spawn_center=(1e4, -1e4, 1e4), boundary_center=(1e4, -1e4, 1e4)), 48)
+    assert np.all(np.abs(there.positions - [1e4, -1e4, 1e4]) < 5.0)
+    step = np.linalg.norm(np.diff(there.positions.astype(np.float64), axis=0), axis=2).mean() * 24
+    assert abs(step / here.speeds.mean() - 1) < 0.05
+
+
+@pytest.mark.parametrize("x", FAR)
+def test_other_points_out_of_range(x):
+    far = np.array([[x, 0.0, 0.0]], np.float32)
+    with pytest.raises(ValueError, match=rf"obstacle vertices {RANGE}, got .* at vertex 1"):
+        v, t = meshes.box((-1, -1, -1), (1, 1, 1))
+        v[1] = far[0]
+        shoal.Obstacles(v, t)
+    school = shoal.School(shoal.SchoolParams(count=3))
+    with pytest.raises(ValueError, match=rf"goal points {RANGE}, got .* for point 1"):
+        school.set_goal(np.concatenate([np.zeros((1, 3), np.float32), far]))
+    with pytest.raises(ValueError, match=rf"goal points {RANGE}"):
+        shoal.simulate(shoal.SchoolParams(count=3), 2, goal=shoal.Goal(far))
+    with pytest.raises(ValueError, match=rf"predator positions {RANGE}, got .* for predator 0"):
+        school.set_predators(far, np.zeros((1, 3), np.float32), np.zeros(1, np.float32))
+    with pytest.raises(ValueError, match=rf"predator positions {RANGE}, got .* for predator 0 at frame 1"):
+        shoal.simulate(shoal.SchoolParams(count=3), 2, predators=[shoal.Predator(np.concatenate([far * 0, far]))])
+    positions = np.zeros((3, 3), np.float32)
+    positions[2] = far[0]
+    with pytest.raises(ValueError, match=rf"positions {RANGE}, got .* for fish 2"):
+        school.set_state(positions, np.ones((3, 3), np.float32))
+    with pytest.raises(ValueError, match=rf"target {RANGE}"):
+        shoal.NavigationField(np.zeros(3, np.float32), np.ones(3, np.float32), 0.1).sweep(far[0])
+    with pytest.raises(ValueError, match=rf"hi {RANGE}"):
+        shoal.NavigationField(np.zeros(3, np.float32), far[0], 0.1)
+
+
+def test_points_at_the_bound_are_taken():
+    edge = np.array([[1e4, -1e4, 1e4]], np.float32)
+    shoal.SchoolParams(spawn_center=tuple(edge[0]), boundary_center=tuple(edge[0]))
+    v, t = meshes.box((-1, -1, -1), (1e4, 1e4, 1e4))
+    shoal.Obstacles(v, t)
+    school = shoal.School(shoal.SchoolParams(count=3))
+    school.set_goal(edge)
+    school.set_predators(edge, np.zeros((1, 3), np.float32), np.zeros(1, np.float32))
+    school.set_state(np.repeat(edge, 3, axis=0), np.ones((3, 3), np.float32))
