@@ -31,10 +31,13 @@ def school_at(points):
 )
 def test_grid_equals_brute_force(n, scale, radius, offset, seed):
     rng = np.random.default_rng(seed)
-    points = (rng.normal(size=(n, 3)) * scale + offset).astype(np.float32)
+    # Within the positions the core takes (shoal.MAX_COORDINATE); those clipped to it are more
+    # duplicates.
+    points = np.clip(rng.normal(size=(n, 3)) * scale + offset, -shoal.MAX_COORDINATE, shoal.MAX_COORDINATE)
+    points = points.astype(np.float32)
     # Duplicates and points exactly on cell boundaries are the hard cases.
     points[n // 2] = points[0]
-    points[-1] = np.float32(radius) * np.round(points[-1] / np.float32(radius))
+    points[-1] = np.float32(radius) * np.trunc(points[-1] / np.float32(radius))  # no farther out
     school = school_at(points)
     for i in range(n):
         assert school.neighbours(i, radius) == brute_force(points, i, radius)
