@@ -1,6 +1,8 @@
 #include "thread_pool.h"
 
 #include <mutex>
+#include <stdexcept>
+#include <string>
 
 #if defined(__x86_64__) || defined(_M_X64)
 #include <immintrin.h>
@@ -37,6 +39,10 @@ unsigned watch_forks() {
 }  // namespace
 
 ThreadPool::ThreadPool(int threads) : forks_at_start_(watch_forks()) {
+  if (threads > kMaxThreads) {
+    throw std::invalid_argument("threads must be at most " + std::to_string(kMaxThreads) +
+                                " (0 or less: one per hardware thread), got " + std::to_string(threads));
+  }
   if (threads <= 0) threads = static_cast<int>(std::thread::hardware_concurrency());
   if (threads <= 0) threads = 1;
   shares_ = std::vector<Share>(threads);

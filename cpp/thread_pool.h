@@ -53,9 +53,13 @@ class RangeBody {
   void (*call_)(void*, int, int);
 };
 
+/// The most threads a pool takes: past a machine's cores (a few hundred at most) more threads
+/// only share them, and a mistyped count (threads=10**6) would start that many.
+constexpr int kMaxThreads = 1024;
+
 class ThreadPool {
  public:
-  /// threads <= 0: one per hardware thread.
+  /// threads <= 0: one per hardware thread. Throws std::invalid_argument past kMaxThreads.
   explicit ThreadPool(int threads);
   ~ThreadPool();
   ThreadPool(const ThreadPool&) = delete;

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -84,6 +85,69 @@ py::array_t<T, py::array::c_style> checked_rows(const char* name, const py::hand
   }
   if (!(array.flags() & py::array::c_style)) throw py::value_error(std::string(name) + " must be C-contiguous");
   return py::reinterpret_borrow<py::array_t<T, py::array::c_style>>(array);
+}
+
+// --- Scalar arguments ---------------------------------------------------------------------
+//
+// A Python int has no size, and pybind's casters turn one past a C int (or past a double) into
+// an unreadable "incompatible function arguments" TypeError. So whole-number and real
+// arguments arrive as objects and are converted here: a value out of range is a ValueError
+// naming the argument and its range; something that is not a number at all a TypeError.
+
+// The value of a whole-number argument (anything with __index__: int, numpy integers; not bool,
+// not 2.5); *out_overflow is -1 or +1 for one past the range of a long long, else 0.
+long long whole_value(const char* name, const py::handle& value, int* out_overflow) {
+  if (py::isinstance<py::bool_>(value) || py::isinstance<py::float_>(value)) {
+    throw py::value_error(std::string(name) + " must be a whole number, got " + std::string(py::repr(value)));
+  }
+  if (!PyIndex_Check(value.ptr())) {
+    throw py::type_error(std::string(name) + " must be an integer, got " +
+                         std::string(py::str(py::type::of(value).attr("__name__"))));
+  }
+  const py::object whole = py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr()));
+  if (!whole) throw py::error_already_set();
+  return PyLong_AsLongLongAndOverflow(whole.ptr(), out_overflow);
+}
+
+// The argument as Python writes it, for a message: 1000000000000, not 1e+12.
+std::string whole_text(const py::handle& value) {
+  return std::string(py::str(py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr()))));
+}
+
+// A whole-number argument in [lo, hi], as a C int.
+int whole_argument(const char* name, const py::handle& value, long long lo, long long hi) {
+  int overflow = 0;
+  const long long v = whole_value(name, value, &overflow);
+  if (overflow == 0 && v >= lo && v <= hi) return int(v);
+  throw py::value_error(std::string(name) + " must be at least " + std::to_string(lo) + " and at most " +
+                        std::to_string(hi) + ", got " + whole_text(value));
+}
+
+// Threads: at most kMaxThreads; any number at or below 0, however far, means every core.
+int threads_argument(const py::handle& value) {
+  int overflow = 0;
+  const long long v = whole_value("threads", value, &overflow);
+  if (overflow < 0 || (overflow == 0 && v <= 0)) return 0;
+  if (overflow == 0 && v <= shoal::kMaxThreads) return int(v);
+  throw py::value_error("threads must be at most " + std::to_string(shoal::kMaxThreads) +
+                        " (0 or less: one per hardware thread), got " + whole_text(value));
+}
+
+// A real number as a double: an int too big for one is +-infinity, which the range checks
+// after this reject by name.
+double real_argument(const char* name, const py::handle& value) {
+  if (PyLong_Check(value.ptr()) && !py::isinstance<py::bool_>(value)) {
+    const double d = PyLong_AsDouble(value.ptr());
+    if (!(d == -1.0 && PyErr_Occurred())) return d;
+    PyErr_Clear();
+    return py::int_(0) < py::reinterpret_borrow<py::int_>(value) ? INFINITY : -INFINITY;
+  }
+  try {
+    return py::cast<double>(value);
+  } catch (const py::cast_error&) {
+    throw py::type_error(std::string(name) + " must be a number, got " +
+                         std::string(py::str(py::type::of(value).attr("__name__"))));
+  }
 }
 
 using Mesh = shoal::TriangleMesh;
@@ -216,7 +280,7 @@ double scalar_from_python(const shoal::ParamInfo& info, const py::handle& value)
   if (py::isinstance<py::bool_>(value) || !py::hasattr(value, "__float__")) {
     throw py::value_error(std::string(info.name) + " must be a number, got " + std::string(py::repr(value)));
   }
-  const double d = py::cast<double>(py::float_(py::reinterpret_borrow<py::object>(value)));
+  const double d = real_argument(info.name, value);
   // Whole-number parameters also reject 2.5; the range check (core) rejects NaN and infinity.
   if (std::string(info.type) != "real" && std::isfinite(d) && d != std::floor(d)) {
     throw py::value_error(std::string(info.name) + " must be a whole number, got " + std::string(py::repr(value)));
@@ -394,10 +458,13 @@ py::dict steering_dict(const School& s) {
 
 // Runs `frames` frames at `fps` after `warmup` seconds, recording every frame's state into
 // arrays with a leading frame axis. Frame 0 is the state after the warm-up.
-py::dict simulate(const SchoolParams& params, int frames, double fps, double warmup, int threads,
-                  const py::object& obstacles, const py::object& container, const py::object& predator_paths,
-                  const py::object& predator_radii, const py::object& goal_points, bool goal_loop) {
-  if (frames < 1) throw py::value_error("frames must be at least 1, got " + std::to_string(frames));
+py::dict simulate(const SchoolParams& params, const py::object& frames_arg, const py::object& fps_arg,
+                  const py::object& warmup_arg, const py::object& threads_arg, const py::object& obstacles,
+                  const py::object& container, const py::object& predator_paths, const py::object& predator_radii,
+                  const py::object& goal_points, bool goal_loop) {
+  const int frames = whole_argument("frames", frames_arg, 1, std::numeric_limits<int>::max());
+  const double fps = real_argument("fps", fps_arg), warmup = real_argument("warmup", warmup_arg);
+  const int threads = threads_argument(threads_arg);
   if (!(fps > 0.0 && fps <= 1000.0)) throw py::value_error("fps must be in (0, 1000], got " + shoal::number_text(fps));
   if (!(warmup >= 0.0 && warmup <= 3600.0)) throw py::value_error("warmup must be in [0, 3600] s, got " + shoal::number_text(warmup));
   // Predator paths: (P, frames, 3) float32, a position per recorded frame.
@@ -526,13 +593,14 @@ costing max(|d|, |dz| / sin max_pitch).)doc");
 
 void bind_school(py::module_& m) {
   py::class_<School> cls(m, "School", "A school of fish stepped by the seed paper's model.");
-  cls.def(py::init([](const SchoolParams& params, int threads, const py::object& obstacles, const py::object& container) {
-            return std::make_unique<School>(params, threads, mesh_or_null(obstacles, "obstacles"),
+  cls.def(py::init([](const SchoolParams& params, const py::object& threads, const py::object& obstacles,
+                      const py::object& container) {
+            return std::make_unique<School>(params, threads_argument(threads), mesh_or_null(obstacles, "obstacles"),
                                             mesh_or_null(container, "container"));
           }),
           py::arg("params"), py::arg("threads") = 0, py::arg("obstacles") = py::none(), py::arg("container") = py::none(),
           "Spawns the school (outside obstacles, inside the container). threads <= 0 uses every hardware "
-          "thread; results do not depend on it. When several schools or processes step at once, give each a "
+          "thread, at most 1024; results do not depend on it. When several schools or processes step at once, give each a "
           "share of the cores. Use a school from one Python thread at a "
           "time: stepping releases the GIL, and a second thread reading or changing the same school "
           "meanwhile is not guarded against.");
@@ -549,9 +617,18 @@ void bind_school(py::module_& m) {
   cls.def("set_goal", [](School& s, const py::object& points, bool loop) { s.set_goal(goal_from(points, loop)); },
           py::arg("points"), py::arg("loop") = false,
           "A target (one point) or a path (several), (K, 3) float32 [m]; None clears it.");
-  cls.def("step", [](School& s, double dt) { py::gil_scoped_release r; s.step(dt); }, py::arg("dt"),
+  cls.def("step", [](School& s, const py::object& dt_arg) {
+            const double dt = real_argument("dt", dt_arg);
+            py::gil_scoped_release r;
+            s.step(dt);
+          }, py::arg("dt"),
           "Advances by dt seconds (split into substeps of at most params.max_substep).");
-  cls.def("advance", [](School& s, int frames, double fps) { py::gil_scoped_release r; s.advance(frames, fps); },
+  cls.def("advance", [](School& s, const py::object& frames_arg, const py::object& fps_arg) {
+            const int frames = whole_argument("frames", frames_arg, 0, std::numeric_limits<int>::max());
+            const double fps = real_argument("fps", fps_arg);
+            py::gil_scoped_release r;
+            s.advance(frames, fps);
+          },
           py::arg("frames"), py::arg("fps") = 24.0, "Advances by `frames` frames at `fps` frames a second.");
   cls.def_property_readonly("count", &School::count);
   cls.def_property_readonly("time", &School::time, "simulated time [s]");
@@ -594,7 +671,14 @@ void bind_school(py::module_& m) {
   cls.def("steering", &steering_dict,
           "Each fish's steering requests in the current state: dict of (N, 3) float32 arrays "
           "collision, boundary, alignment, schooling, allocated [m/s^2], and neighbours (N,).");
-  cls.def("neighbours", &School::neighbours, py::arg("i"), py::arg("radius"),
+  cls.def("neighbours", [](const School& s, const py::object& i, const py::object& radius) {
+            int overflow = 0;
+            const long long fish = whole_value("i", i, &overflow);
+            if (overflow != 0 || fish < 0 || fish >= s.count()) {
+              throw py::value_error("fish index " + whole_text(i) + " out of range [0, " + std::to_string(s.count()) + ")");
+            }
+            return s.neighbours(int(fish), real_argument("radius", radius));
+          }, py::arg("i"), py::arg("radius"),
           "Indices of the fish within radius [m] of fish i, via the uniform grid, ascending.");
   cls.def_property_readonly("wave_amplitude", [](const School& s) {
     FloatArray a({py::ssize_t(shoal::kBoneCount)});

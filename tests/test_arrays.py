@@ -88,3 +88,61 @@ def test_simulate_rejects_bad_arguments():
         shoal.simulate(shoal.SchoolParams(count=1_000_000), 1_000_000)
     with pytest.raises(ValueError, match="min_speed"):
         shoal.simulate(shoal.SchoolParams(min_speed=5.0), 2)
+
+
+BIG = [10**12, 2**31, np.int64(10**12)]
+
+
+@pytest.mark.parametrize("big", BIG, ids=str)
+def test_huge_whole_numbers_are_value_errors_naming_the_argument(school, big):
+    # A Python int has no size; one past a C int is a ValueError with the range, not pybind's
+    # "incompatible function arguments" TypeError.
+    params = shoal.SchoolParams(count=3)
+    got = f", got {int(big)}$"
+    for simulate in (shoal.simulate, shoal._core.simulate):
+        with pytest.raises(ValueError, match=r"^frames must be at least 1 and at most 2147483647" + got):
+            simulate(params, big)
+    with pytest.raises(ValueError, match=r"^threads must be at most 1024 \(0 or less: one per hardware thread\)" + got):
+        shoal.simulate(params, 2, threads=big)
+    with pytest.raises(ValueError, match=r"^threads must be at most 1024"):
+        shoal.School(params, threads=big)
+    with pytest.raises(ValueError, match=r"^frames must be at least 0 and at most 2147483647" + got):
+        school.advance(big, 24)
+    with pytest.raises(ValueError, match=rf"^fish index {int(big)} out of range \[0, 5\)$"):
+        school.neighbours(big, 1.0)
+    with pytest.raises(ValueError, match=rf"^fish index -{int(big)} out of range \[0, 5\)$"):
+        school.neighbours(-big, 1.0)
+
+
+def test_any_number_of_threads_at_or_below_zero_is_every_core():
+    params = shoal.SchoolParams(count=3)
+    for threads in (0, -1, -10**12):
+        assert shoal.simulate(params, 2, threads=threads).frames == 2
+        assert shoal.School(params, threads=threads).count == 3
+
+
+def test_whole_number_arguments_reject_fractions_and_bools(school):
+    for bad in (2.5, 3.0, True):
+        with pytest.raises(ValueError, match=rf"^frames must be a whole number, got {bad!r}$"):
+            school.advance(bad, 24)
+        with pytest.raises(ValueError, match=rf"^threads must be a whole number, got {bad!r}$"):
+            shoal.School(shoal.SchoolParams(count=3), threads=bad)
+    with pytest.raises(TypeError, match="frames must be an integer, got str"):
+        school.advance("ten", 24)
+
+
+def test_numbers_too_big_for_a_double_are_value_errors_naming_the_argument(school):
+    huge = 10**400  # float(huge) overflows: infinity, outside every range
+    with pytest.raises(ValueError, match=r"^dt must be in \(0, 60\] s, got inf$"):
+        school.step(huge)
+    with pytest.raises(ValueError, match=r"^fps must be in \(0, 1000\], got inf$"):
+        school.advance(1, huge)
+    with pytest.raises(ValueError, match=r"^fps must be in \(0, 1000\], got -inf$"):
+        shoal.simulate(shoal.SchoolParams(count=3), 2, fps=-huge)
+    with pytest.raises(ValueError, match=r"^warmup must be in \[0, 3600\] s, got inf$"):
+        shoal.simulate(shoal.SchoolParams(count=3), 2, warmup=huge)
+    with pytest.raises(ValueError, match="radius must be positive and finite"):
+        school.neighbours(0, huge)
+    for name in ("count", "seed", "drag"):
+        with pytest.raises(ValueError, match=rf"^{name} must be in \[.*, got inf$"):
+            shoal.SchoolParams(**{name: huge})

@@ -84,6 +84,7 @@ def simulate(
         raise TypeError(f"goal must be a shoal.Goal or None, got {type(goal).__name__}")
     paths = np.stack([p.positions for p in predators]) if predators else None
     radii = np.array([p.radius for p in predators], dtype=np.float32) if predators else None
-    arrays = _core.simulate(params, int(frames), float(fps), float(warmup), int(threads), obstacles, container,
+    # The core checks the numbers, huge ones too (float(10**400) would overflow here).
+    arrays = _core.simulate(params, int(frames), fps, warmup, threads, obstacles, container,
                             paths, radii, None if goal is None else goal.points, False if goal is None else goal.loop)
     return Trajectory(params=params, fps=float(fps), **arrays)
