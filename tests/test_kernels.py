@@ -15,7 +15,8 @@ import shoal._core as core
 SCENARIOS = {
     "default": dict(count=700, seed=99, wander=0.5),
     "crowded": dict(count=300, seed=4, optimal_distance=1.0, collision_distance=0.5, heading_spread=3.0),
-    "box": dict(count=200, seed=8, boundary="box", boundary_size=(0.6, 0.5, 0.4), wander=2.0),
+    # As many fish as the box has room for at the spawn spacing (105), pressed to its walls.
+    "box": dict(count=100, seed=8, boundary="box", boundary_size=(0.6, 0.5, 0.4), wander=2.0),
     "mixed_lengths": dict(count=400, seed=5, body_length_spread=0.3, field_of_view=200.0),
 }
 

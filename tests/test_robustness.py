@@ -1,7 +1,7 @@
 """Whatever valid parameters it gets, a school never produces NaN or unbounded speed."""
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given, reject, settings
 from hypothesis import strategies as st
 
 import shoal
@@ -25,7 +25,10 @@ def valid_params(draw):
     kw["perception_radius"] = max(kw["perception_radius"], kw["collision_distance"], kw["optimal_distance"])
     kw["max_substep"] = draw(st.sampled_from([0.001, 0.01, 0.05, 0.1]))
     kw["boundary"] = draw(st.sampled_from(["none", "box", "sphere"]))
-    kw["boundary_size"] = (draw(st.floats(0.05, 20)),) * 3
+    # From tight to roomy: in steps along the school of the spawn lattice (school_spawn.cpp);
+    # a box or sphere too small for the school is refused (tests/test_spawn.py).
+    step = max(kw["optimal_distance"], 1.4) * kw["body_length"]
+    kw["boundary_size"] = (step * draw(st.floats(1.0, 60.0)),) * 3
     kw["count"] = draw(st.integers(1, 40))
     kw["seed"] = draw(st.integers(0, 2**40))
     return shoal.SchoolParams(**kw)
@@ -35,7 +38,11 @@ def valid_params(draw):
 @given(params=valid_params(), fps=st.sampled_from([1.0, 24.0, 240.0]))
 def test_any_valid_parameters_stay_finite_and_bounded(params, fps):
     params.validate()
-    traj = shoal.simulate(params, 12, fps=fps)
+    try:
+        traj = shoal.simulate(params, 12, fps=fps)
+    except ValueError as error:
+        assert "has room for about" in str(error), str(error)
+        reject()
     for name in ("positions", "velocities", "orientations", "bone_angles", "tail_beat_frequency", "phases"):
         assert np.all(np.isfinite(getattr(traj, name))), name
     speed = traj.speeds / traj.body_lengths
