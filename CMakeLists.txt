@@ -28,6 +28,7 @@ add_library(shoal_core STATIC
   cpp/neighbour_lists.cpp
   cpp/params.cpp
   cpp/school.cpp
+  cpp/school_spawn.cpp
   cpp/simd_path.cpp
   cpp/steering.cpp
   cpp/surroundings.cpp

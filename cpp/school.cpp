@@ -32,16 +32,6 @@ constexpr float kListSkinBase = 0.05f;    // L
 constexpr float kListSkinTime = 0.1f;     // s
 constexpr float kListSkinTypical = 0.8f;  // L/s, a default school's rms velocity difference
 
-// Random streams: each fish has its own, one per purpose, so that no draw depends on another.
-std::uint64_t spawn_stream(int fish) { return 8ULL * std::uint64_t(fish); }
-std::uint64_t wander_stream(int fish) { return 8ULL * std::uint64_t(fish) + 1; }
-
-// A normal sample truncated at three standard deviations, so spreads cannot give a fish a
-// negative length.
-double truncated_normal(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter) {
-  return std::clamp(random_normal(seed, stream, counter), -3.0, 3.0);
-}
-
 }  // namespace
 
 namespace {
@@ -61,112 +51,6 @@ School::School(const SchoolParams& params, int threads, std::shared_ptr<const Tr
   surroundings_.obstacles = std::move(obstacles);
   surroundings_.container = std::move(container);
   spawn();
-}
-
-bool School::spawn_site_clear(const glm::vec3& p) const {
-  // Half a body length of clearance from every surface, outside obstacles, inside the tank.
-  const float clearance = 0.5f * float(params_.body_length);
-  glm::vec3 point, normal;
-  if (const TriangleMesh* m = surroundings_.obstacles.get()) {
-    if (m->closest_point(p, clearance, &point, &normal) || m->contains(p)) return false;
-  }
-  if (const TriangleMesh* m = surroundings_.container.get()) {
-    if (m->closest_point(p, clearance, &point, &normal) || !m->contains(p)) return false;
-  }
-  return true;
-}
-
-void School::spawn() {
-  const int n = params_.count;
-  const std::uint64_t seed = params_.seed;
-  fish_.resize(n);
-  stored_.resize(n);
-  for (int i = 0; i < n; ++i) fish_[i] = stored_[i] = i;
-  traits_.resize(n);
-  state_.resize(n);
-  next_.resize(n);
-  step_start_.resize(n);
-  wander_keys_.resize(n);
-  spare_fish_.resize(n);
-  spare_traits_.resize(n);
-  spare_start_.resize(n);
-  spare_keys_.resize(n);
-  for (int i = 0; i < n; ++i) wander_keys_[i] = stream_key(seed, wander_stream(i));
-  double length_sum = 0.0;
-  for (int i = 0; i < n; ++i) {
-    const std::uint64_t s = spawn_stream(i);
-    FishTraits& t = traits_[i];
-    t.length = float(params_.body_length * (1.0 + params_.body_length_spread * truncated_normal(seed, s, 0)));
-    const double sw = params_.swimming_number * (1.0 + params_.swimming_number_spread * truncated_normal(seed, s, 2));
-    t.swimming_number = float(std::max(sw, 0.1));
-    length_sum += t.length;
-    max_length_ = std::max(max_length_, t.length);
-  }
-  mean_length_ = float(length_sum / n);
-
-  // Places: the N points nearest the centre of a jittered lattice, spaced at the optimal
-  // distance across the school and at least 1.4 body lengths along it, so that fish start
-  // clear of each other's bodies. A caller's spawn_radius instead scatters them uniformly.
-  const double across = params_.optimal_distance * mean_length_;
-  const double along = std::max(params_.optimal_distance, 1.4) * mean_length_;
-  // With meshes about, some sites are blocked: the lattice is made larger until enough are
-  // clear (up to 64 times the volume; after that the remaining fish take blocked sites).
-  const bool meshes = surroundings_.obstacles || surroundings_.container;
-  const int half = int(std::ceil(std::cbrt((meshes ? 64.0 : 3.0) * n / (4.0 * kPi)))) + 2;
-  struct Site { long long r2; int index; int i, j, k; };
-  std::vector<Site> sites;
-  sites.reserve(std::size_t(2 * half + 1) * (2 * half + 1) * (2 * half + 1));
-  int index = 0;
-  for (int i = -half; i <= half; ++i)
-    for (int j = -half; j <= half; ++j)
-      for (int k = -half; k <= half; ++k) sites.push_back({1LL * i * i + 1LL * j * j + 1LL * k * k, index++, i, j, k});
-  std::sort(sites.begin(), sites.end(), [](const Site& a, const Site& b) {
-    return a.r2 != b.r2 ? a.r2 < b.r2 : a.index < b.index;
-  });
-  const glm::dvec3 centre(params_.spawn_center[0], params_.spawn_center[1], params_.spawn_center[2]);
-  if (meshes) {
-    std::vector<Site> clear;
-    clear.reserve(n);
-    for (const Site& site : sites) {
-      const glm::vec3 p(centre + glm::dvec3(site.i * along, site.j * across, site.k * across));
-      if (int(clear.size()) < n && spawn_site_clear(p)) clear.push_back(site);
-    }
-    for (std::size_t k = 0; int(clear.size()) < n && k < sites.size(); ++k) clear.push_back(sites[k]);
-    sites.swap(clear);
-  }
-
-  const double cos_spread = std::cos(std::min(params_.heading_spread, kPi));
-  for (int i = 0; i < n; ++i) {
-    const std::uint64_t s = spawn_stream(i);
-    glm::dvec3 p;
-    if (params_.spawn_radius > 0.0) {
-      const glm::dvec3 g(random_normal(seed, s, 10), random_normal(seed, s, 12), random_normal(seed, s, 14));
-      const double radius = params_.spawn_radius * std::cbrt(random_uniform(seed, s, 16));
-      p = glm::length(g) > 0.0 ? g * (radius / glm::length(g)) : glm::dvec3(0.0);
-    } else {
-      const double jitter = 0.15;
-      p = glm::dvec3((sites[i].i + jitter * (random_uniform(seed, s, 7) - 0.5)) * along,
-                     (sites[i].j + jitter * (random_uniform(seed, s, 8) - 0.5)) * across,
-                     (sites[i].k + jitter * (random_uniform(seed, s, 9) - 0.5)) * across);
-    }
-    // Heading uniform over the cap within heading_spread of +X (cos theta uniform).
-    const double cos_theta = 1.0 - random_uniform(seed, s, 4) * (1.0 - cos_spread);
-    const double sin_theta = std::sqrt(std::max(0.0, 1.0 - cos_theta * cos_theta));
-    const double azimuth = 2.0 * kPi * random_uniform(seed, s, 5);
-    glm::vec3 heading(float(cos_theta), float(sin_theta * std::cos(azimuth)), float(sin_theta * std::sin(azimuth)));
-    if (std::fabs(heading.z) > c_.sin_max_pitch) {
-      const float h = std::sqrt(heading.x * heading.x + heading.y * heading.y);
-      const float cos_max = std::sqrt(1.0f - c_.sin_max_pitch * c_.sin_max_pitch);
-      heading = h > 1e-6f ? glm::vec3(heading.x * cos_max / h, heading.y * cos_max / h, std::copysign(c_.sin_max_pitch, heading.z))
-                          : glm::vec3(1.0f, 0.0f, 0.0f);
-    }
-    Kinematics& k = state_[i];
-    k.position = glm::vec3(centre + p);
-    k.heading = glm::normalize(heading);
-    k.speed = float(params_.cruise_speed) * traits_[i].length;
-    k.phase = float(2.0 * kPi * random_uniform(seed, s, 6));
-    k.yaw_rate = 0.0f;
-  }
 }
 
 void School::build_probe(float cell_size) const {

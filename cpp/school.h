@@ -1,8 +1,10 @@
 // A school of fish: its state, how it is spawned, and the step that advances it.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "coefficients.h"
@@ -27,7 +29,9 @@ class School {
  public:
   /// Validates `params` (std::invalid_argument naming the parameter) and spawns the school.
   /// threads <= 0: one per hardware thread. The trajectory does not depend on it.
-  /// Fish spawn outside `obstacles` and inside `container` (either may be null).
+  /// Fish spawn outside `obstacles` and inside `container` (either may be null) and the box or
+  /// sphere of the parameters, each with its whole body; std::invalid_argument, saying how many
+  /// fish there is room for, if the school does not fit.
   explicit School(const SchoolParams& params, int threads = 0,
                   std::shared_ptr<const TriangleMesh> obstacles = nullptr,
                   std::shared_ptr<const TriangleMesh> container = nullptr);
@@ -106,8 +110,42 @@ class School {
   const WaveShape& wave_shape() const { return wave_; }
 
  private:
+  // The spawn (school_spawn.cpp). A site of its lattice: (i, j, k) steps from spawn_center,
+  // r2 = i^2 + j^2 + k^2, index its place in the order of (i, j, k).
+  struct SpawnSite { long long r2; int index; int i, j, k; };
+  // The lattice's sites nearest first, the steps (m) across and along the heading, and the
+  // next site to try; it grows from half steps to max_half as sites run out.
+  struct SpawnLattice {
+    std::vector<SpawnSite> sites;
+    double across = 0.0, along = 0.0;
+    int half = 0, max_half = 0;
+    std::size_t next = 0;
+  };
   void spawn();
+  void size_state(int n);
+  void draw_traits();
+  glm::vec3 spawn_heading(int i) const;
+  // The sites of a cube of half steps to each side, nearest the centre first (ties by index).
+  // Those within half steps of the centre are the same sites in the same order in any larger
+  // cube, so the lattice can grow under the fish placed so far.
+  static std::vector<SpawnSite> lattice_sites(int half);
+  // Fish i's place (m) on the next site that is clear and where its body fits, or on a draw
+  // in the spawn sphere; false if there is none.
+  bool lattice_place(int i, const glm::vec3& heading, SpawnLattice* lattice, glm::vec3* out_position) const;
+  bool scatter_place(int i, const glm::vec3& heading, glm::vec3* out_position) const;
+  // Whether a site has half a body length of clearance from every mesh and lies on the right
+  // side of each and inside the box or sphere; whether the body axis of a fish of `length` m
+  // at `position` lies all on the right side of every surface.
   bool spawn_site_clear(const glm::vec3& p) const;
+  bool body_fits(const glm::vec3& position, const glm::vec3& heading, float length) const;
+  bool inside_walls(const glm::vec3& p) const;  // inside the box or sphere (true without one)
+  bool meshes_or_walls() const {
+    return surroundings_.obstacles || surroundings_.container || params_.boundary != BoundaryShape::kNone;
+  }
+  // What a failed spawn says: where the fish were to go, and how many found room.
+  std::string spawn_surroundings() const;
+  std::string no_lattice_room(int placed, const SpawnLattice& lattice) const;
+  std::string no_scatter_room(int fish) const;
   // The steering of the first `count` fish of `block`, set and padded, fish[lane] their
   // indices: the school's requests, the scene's, and the allocation (motion_block.h).
   void steer_block(MotionBlock* block, int count, const int* fish, const Surroundings& around) const;

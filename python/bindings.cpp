@@ -599,7 +599,9 @@ void bind_school(py::module_& m) {
                                             mesh_or_null(container, "container"));
           }),
           py::arg("params"), py::arg("threads") = 0, py::arg("obstacles") = py::none(), py::arg("container") = py::none(),
-          "Spawns the school (outside obstacles, inside the container). threads <= 0 uses every hardware "
+          "Spawns the school: every fish, its whole body, outside the obstacles and inside the container and "
+          "the box or sphere of the params; ValueError, saying how many fish there is room for, if the school "
+          "does not fit. threads <= 0 uses every hardware "
           "thread, at most 1024; results do not depend on it. When several schools or processes step at once, give each a "
           "share of the cores. Use a school from one Python thread at a "
           "time: stepping releases the GIL, and a second thread reading or changing the same school "

@@ -64,8 +64,9 @@ def simulate(
 ) -> Trajectory:
     """Spawns a school, lets it settle for ``warmup`` seconds, and records ``frames`` frames.
 
-    Frame 0 is the state after the warm-up; each later frame is 1 / fps seconds on. Fish stay
-    outside ``obstacles`` and inside ``container`` (both ``shoal.Obstacles``), flee the
+    Frame 0 is the state after the warm-up; each later frame is 1 / fps seconds on. Fish start
+    and stay outside ``obstacles`` and inside ``container`` (both ``shoal.Obstacles``); a school
+    that does not fit is a ValueError saying how many fish there is room for. They flee the
     ``predators`` (each with a position per recorded frame; absent during the warm-up) and
     head for the ``goal``. The same inputs (seed included) give the same trajectory bit for
     bit, whatever ``threads`` is.
