@@ -196,6 +196,10 @@ void School::renumber(const std::vector<int>& order) {
 }
 
 void School::substep(float dt) {
+  // One sum of the positions for both: the lists' test takes the school's mean move out, and
+  // the centring force pulls toward the centre (renumbering the fish moves none of them).
+  const glm::dvec3 mean = mean_position();
+  require_within_range(mean);
   // Predators move first: fish steer by, and keep clear of, where they are at the step's end.
   for (Predator& p : surroundings_.predators) p.position += dt * p.velocity;
   // The threat level, from where the fish are and the predators now are; the school steers
@@ -206,9 +210,6 @@ void School::substep(float dt) {
   }
   threat_ = next_threat(threat_, sensed, dt, calm_);
   c_ = under_threat(calm_, threat_);
-  // One sum of the positions for both: the lists' test takes the school's mean move out, and
-  // the centring force pulls toward the centre (renumbering the fish moves none of them).
-  const glm::dvec3 mean = mean_position();
   if (lists_.update(state_, traits_, max_length_,
                     SkinRule{kListSkinBase * max_length_, kListSkinTime, kListSkinTypical * mean_length_,
                              c_.perception_radius * max_length_}, c_,
@@ -258,6 +259,24 @@ void School::substep(float dt) {
   });
   std::swap(state_, next_);
   ++substep_;
+}
+
+// How far from the origin a school may swim on an axis (m). Everything the core takes lies
+// within kMaxCoordinate (params.h), but a school swims on from there: up to 2^14 m float32's
+// spacing is still 1 mm, a quarter of a default fish's substep; past it 2 mm, and beyond a
+// school's moves round ever coarser until it stalls. So a school whose centre gets this far is
+// stopped with the reason, not left to slow down unseen.
+constexpr double kMaxSchoolCentre = 16384.0;
+
+void School::require_within_range(const glm::dvec3& centre) const {
+  if (std::fabs(centre.x) <= kMaxSchoolCentre && std::fabs(centre.y) <= kMaxSchoolCentre &&
+      std::fabs(centre.z) <= kMaxSchoolCentre) {
+    return;
+  }
+  throw std::runtime_error("the school's centre has reached (" + number_text(float(centre.x)) + ", " +
+                           number_text(float(centre.y)) + ", " + number_text(float(centre.z)) + ") m, past the " + number_text(kMaxSchoolCentre) +
+                           " m from the origin on an axis up to which float32 positions hold a fish's substep: "
+                           "simulate it nearer the origin (MAX_COORDINATE), or for less time");
 }
 
 void School::step(double dt_s) {

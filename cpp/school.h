@@ -166,6 +166,8 @@ class School {
   void build_probe(float cell_size) const;
   // The mean of the fish's positions (m), and the school's centre and size from it.
   glm::dvec3 mean_position() const;
+  // std::runtime_error if the school's centre (m) has swum past kMaxSchoolCentre on an axis.
+  void require_within_range(const glm::dvec3& centre) const;
   // Whether the fish's moves are kept clear of something (obstacles, a container, predators):
   // then each substep's constrain_move, from where the fish were when step() began.
   bool moves_constrained() const {

@@ -77,3 +77,21 @@ def test_points_at_the_bound_are_taken():
     school.set_goal(edge)
     school.set_predators(edge, np.zeros((1, 3), np.float32), np.zeros(1, np.float32))
     school.set_state(np.repeat(edge, 3, axis=0), np.ones((3, 3), np.float32))
+
+
+def test_a_school_that_swims_far_past_the_range_is_stopped_with_the_reason():
+    """A school may swim on from the 10,000 m its spawn must lie within, but not past 16,384 m
+    (2^14: float32's spacing doubles there). Big fast fish (20 m at 2 L/s) spawned at the bound,
+    heading along +x without noise, get there within some 300 s: the substep that would start
+    past it raises, naming where the centre is, and the school stays as the last one left it."""
+    params = shoal.SchoolParams(count=20, seed=3, body_length=20.0, wander=0.0, heading_spread=0.0,
+                                spawn_center=(1e4, 0.0, 0.0))
+    school = shoal.School(params)
+    last = None
+    with pytest.raises(RuntimeError, match=r"^the school's centre has reached \(.+\) m, past the 16384 m "):
+        for _ in range(60000):
+            school.step(params.max_substep)  # one substep a step
+            last = school.positions.copy()
+    centre = last.astype(np.float64).mean(axis=0)
+    assert 16384.0 < np.max(np.abs(centre)) < 16400.0  # just past it, after the last substep
+    np.testing.assert_array_equal(school.positions, last)
