@@ -162,6 +162,15 @@ MeshPtr mesh_or_null(const py::object& value, const char* name) {
   return value.cast<std::shared_ptr<Mesh>>();
 }
 
+// A predator's radius (m): no fish comes within it (plus min_approach), so one past the range
+// of positions would throw the school past it too.
+void check_predator_radius(float radius) {
+  if (!(radius >= 0.0f && radius <= shoal::kMaxCoordinate)) {
+    throw py::value_error("predator radii must be in [0, " + shoal::number_text(shoal::kMaxCoordinate) + "] m, got " +
+                          shoal::number_text(radius));
+  }
+}
+
 std::vector<shoal::Predator> predators_from(const py::object& positions, const py::object& velocities, const py::object& radii) {
   const auto p = checked_rows<float>("predator positions", positions, 3);
   const auto v = checked_rows<float>("predator velocities", velocities, 3);
@@ -181,9 +190,7 @@ std::vector<shoal::Predator> predators_from(const py::object& positions, const p
     if (!std::isfinite(out[k].velocity.x + out[k].velocity.y + out[k].velocity.z)) {
       throw py::value_error("predator " + std::to_string(k) + " has a non-finite velocity");
     }
-    if (!(out[k].radius >= 0.0f && std::isfinite(out[k].radius))) {
-      throw py::value_error("predator radii must be finite and >= 0 (m), got " + shoal::number_text(out[k].radius));
-    }
+    check_predator_radius(out[k].radius);
   }
   return out;
 }
@@ -482,9 +489,7 @@ py::dict simulate(const SchoolParams& params, const py::object& frames_arg, cons
   std::vector<shoal::Predator> hunters(predators);
   for (py::ssize_t k = 0; k < predators; ++k) {
     hunters[k].radius = radii.at(k);
-    if (!(hunters[k].radius >= 0.0f && std::isfinite(hunters[k].radius))) {
-      throw py::value_error("predator radii must be finite and >= 0 (m), got " + shoal::number_text(hunters[k].radius));
-    }
+    check_predator_radius(hunters[k].radius);
     for (py::ssize_t q = 0; q < f; ++q) {
       shoal::validate_point("predator positions", paths.data(k, q), " for predator " + std::to_string(k) + " at frame " + std::to_string(q));
     }

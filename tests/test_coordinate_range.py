@@ -95,3 +95,15 @@ def test_a_school_that_swims_far_past_the_range_is_stopped_with_the_reason():
     centre = last.astype(np.float64).mean(axis=0)
     assert 16384.0 < np.max(np.abs(centre)) < 16400.0  # just past it, after the last substep
     np.testing.assert_array_equal(school.positions, last)
+
+
+@pytest.mark.parametrize("radius", [1e30, np.inf, np.nan, 10000.5, -1.0])
+def test_a_predator_is_at_most_the_range_across(radius):
+    """No fish comes within a predator's radius: one of 1e30 m threw the school 1e29 m away."""
+    school = shoal.School(shoal.SchoolParams(count=10))
+    here = np.array([[0.5, 0.0, 0.0]], np.float32)
+    message = r"^predator radii must be in \[0, 10000\] m, got "
+    with pytest.raises(ValueError, match=message):
+        school.set_predators(here, np.zeros((1, 3), np.float32), np.array([radius], np.float32))
+    with pytest.raises(ValueError, match=r"^Predator radius must be in \[0, 10000\] m, got "):
+        shoal.Predator(np.repeat(here, 2, axis=0), radius)

@@ -142,5 +142,5 @@ def test_step_and_frame_rate_messages_write_numbers_shortest(value, text):
 def test_a_float32_value_is_written_as_the_float_it_is():
     school = shoal.School(shoal.SchoolParams(count=3))
     zeros = np.zeros((1, 3), np.float32)
-    with pytest.raises(ValueError, match=r"^predator radii must be finite and >= 0 \(m\), got -0.1$"):
+    with pytest.raises(ValueError, match=r"^predator radii must be in \[0, 10000\] m, got -0.1$"):
         school.set_predators(zeros, zeros, np.array([-0.1], np.float32))

@@ -333,7 +333,7 @@ def test_flash_expansion_when_a_predator_strikes_into_the_school(seed):
 def test_predator_bad_input():
     with pytest.raises(ValueError, match=r"Predator positions must have shape \(N, 3\)"):
         shoal.Predator(np.zeros((5, 2)), 0.1)
-    with pytest.raises(ValueError, match="Predator radius must be finite and >= 0"):
+    with pytest.raises(ValueError, match=r"Predator radius must be in \[0, 10000\] m"):
         shoal.Predator(np.zeros((5, 3)), -1.0)
     with pytest.raises(ValueError, match="finite"):
         shoal.Predator(np.full((5, 3), np.nan), 0.1)

@@ -23,6 +23,8 @@ import numpy as np
 from mathutils import Vector
 from mathutils.geometry import interpolate_bezier
 
+from . import compat
+
 TAG = "shoal_school"
 GEOMETRY_TYPES = {'MESH', 'CURVE', 'SURFACE', 'META', 'FONT'}
 
@@ -239,7 +241,17 @@ def predator_objects(names, collection_name):
 
 
 def predator_radius(obj, default):
-    """Metres: the object's ``shoal_radius``, else ``default`` if above 0, else its size."""
+    """Metres: the object's ``shoal_radius``, else ``default`` if above 0, else its size;
+    ValueError naming the object if that is no radius the core takes (0 to MAX_COORDINATE)."""
+    r = _own_or_default_radius(obj, default)
+    limit = float(compat.core().MAX_COORDINATE)
+    if not r <= limit:
+        raise ValueError("predator %r: a radius of %g m is more than the %g m the core takes (set "
+                         "Predator Radius, or its shoal_radius property)" % (obj.name, r, limit))
+    return r
+
+
+def _own_or_default_radius(obj, default):
     own = obj.get("shoal_radius")
     if own is not None:
         try:

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._core import MAX_COORDINATE
+
 
 def _points(name: str, value, min_rows: int = 1) -> np.ndarray:
     a = np.asarray(value)
@@ -34,8 +36,8 @@ class Predator:
     def __post_init__(self):
         object.__setattr__(self, "positions", _points("Predator positions", self.positions))
         r = float(self.radius)
-        if not (np.isfinite(r) and r >= 0):
-            raise ValueError(f"Predator radius must be finite and >= 0 (m), got {self.radius!r}")
+        if not 0.0 <= r <= MAX_COORDINATE:  # no fish comes within it: no larger than the world
+            raise ValueError(f"Predator radius must be in [0, {MAX_COORDINATE:g}] m, got {self.radius!r}")
         object.__setattr__(self, "radius", r)
 
 

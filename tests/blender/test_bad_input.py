@@ -123,6 +123,8 @@ BAD_REFERENCES = [
     (dict(predator_collection="Pod"), "no collection named 'Pod'"),
     (dict(predator_collection="Nothing"), "holds no objects"),
     (dict(predator_radius=-1.0), "predator_radius"),
+    (dict(predator_objects="Shark", predator_radius=2e4),
+     "predator 'Shark': a radius of 20000 m is more than the 10000 m the core takes"),
     (dict(goal_object="Reef"), "no object named 'Reef'"),
     (dict(goal_object="Bare"), "curve without splines"),
     (dict(preset="shoaling"), "preset must be one of"),
