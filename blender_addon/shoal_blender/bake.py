@@ -554,7 +554,7 @@ def _rehome_users_objects(school, kept):
                 kept.append("kept your object '%s' (it was in the school's collection): moved to "
                             "'%s'" % (obj.name, homes[0].name))
         for child in list(coll.children):
-            if child not in school:
+            if child not in school and all(p in school for p in _parents_of(child)):
                 for home in homes:
                     if child.name not in home.children:
                         home.children.link(child)

@@ -205,6 +205,11 @@ def test_what_is_yours_outlives_the_school(core, scene):
     coll = bpy.data.collections["Shoal"]
     lamp = bpy.data.objects.new("Lamp", bpy.data.lights.new("Lamp", 'POINT'))
     coll.objects.link(lamp)
+    props = bpy.data.collections.new("Props")  # only in the school's collection
+    coll.children.link(props)
+    kelp = bpy.data.collections.new("Kelp")  # in a collection of yours too: left there alone
+    helpers.new_collection("Reef").children.link(kelp)
+    coll.children.link(kelp)
     rock = helpers.mesh_object("Rock", [((-1, -1, -1), (1, 1, 1))])
     rock.data.materials.append(bpy.data.materials["Shoal_skin"])
     cam = bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam"))
@@ -215,6 +220,9 @@ def test_what_is_yours_outlives_the_school(core, scene):
     world = np.array(cam.matrix_world)
     bake(count=2, frame_end=6)
     assert [c.name for c in lamp.users_collection] == [scene.collection.name]
+    assert props.name in scene.collection.children
+    assert "Kelp" in bpy.data.collections["Reef"].children and "Kelp" not in scene.collection.children
+    assert "Kelp" not in bpy.data.collections["Shoal"].children  # a new school collection
     assert rock.data.materials[0] is not None and rock.data.materials[0].get("shoal_school") is None
     assert cam.parent is None
     np.testing.assert_allclose(np.array(cam.matrix_world), world, atol=1e-6)
