@@ -108,6 +108,8 @@ def _referenced_scene():
         shark.keyframe_insert("location", frame=frame)
     tank = helpers.mesh_object("Tank", [((-1, -1, -1), (1, 1, 1))])
     tank.location = (20.0, 0.0, 0.0)
+    tiny = helpers.mesh_object("Tiny", [((-0.15, -0.15, -0.15), (0.15, 0.15, 0.15))])
+    tiny.location = (40.0, 0.0, 0.0)
     bpy.context.scene.frame_set(7)
     bpy.context.view_layer.update()
 
@@ -128,6 +130,8 @@ BAD_REFERENCES = [
     (dict(goal_object="Reef"), "no object named 'Reef'"),
     (dict(goal_object="Bare"), "curve without splines"),
     (dict(preset="shoaling"), "preset must be one of"),
+    # The core's spawn: 3 fish of 0.2 m have room in a 0.3 m tank only one at a time.
+    (dict(container_object="Tiny"), "the container has room for about"),
     # Found before the predator's path is read (the slow part).
     (dict(predator_objects="Shark", container_object="Tank", spawn='CUSTOM',
           spawn_center=(0.0, 0.0, 0.0)), "outside the container 'Tank'"),
