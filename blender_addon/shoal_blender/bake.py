@@ -23,7 +23,7 @@ import time
 import bpy
 import numpy as np
 
-from . import actions, compat, fish_mesh, metrics, surroundings
+from . import actions, compat, fish_mesh, metrics, properties, surroundings
 
 TAG = "shoal_school"
 BONE_NAMES = tuple("bone_%d" % k for k in range(10))
@@ -80,8 +80,6 @@ def channel_layout():
 #: "<school>_<index>_action" within the 63 bytes of an ID's name before Blender 5.0, with
 #: indices of up to 7 digits.
 MAX_NAME_BYTES = 40
-#: Blender's frame range (a scene's frame_start and frame_end, MAXFRAME).
-MAX_FRAME = 1048574
 #: What a bake holds in memory a key (bytes): measured with 1,000 fish x 500 frames and no
 #: bodies (8.5 M keys), the process's resident size grew 172 B a key in Blender 3.4.1 and
 #: 157 B in 5.0.1 (212 B with 2,000 x 250 in 4.5.17), with the trajectory; rounded up.
@@ -92,9 +90,9 @@ def validate(request):
     """Raise ValueError naming the first setting that cannot be baked."""
     _validate_name(request.school_name)
     for label, frame in (("frame_start", request.frame_start), ("frame_end", request.frame_end)):
-        if not 0 <= int(frame) <= MAX_FRAME:
+        if not 0 <= int(frame) <= properties.MAX_FRAME:
             raise ValueError("%s must be in [0, %d] (Blender's frame range), got %d"
-                             % (label, MAX_FRAME, frame))
+                             % (label, properties.MAX_FRAME, frame))
     if int(request.frame_end) < int(request.frame_start):
         raise ValueError("frame_end (%d) must not be before frame_start (%d)"
                          % (request.frame_end, request.frame_start))

@@ -42,10 +42,9 @@ import bpy
 
 EXIT_FAILED, EXIT_USAGE, EXIT_UNAVAILABLE = 1, 2, 3
 
-INT32_MAX = 2**31 - 1
-#: Blender's limits on a scene's frames (Scene.frame_start / frame_end: 0 - 1048574 in 3.4 to
-#: 5.2; frame_current also goes down to -1048574).
-MAX_FRAME = 1048574
+#: Blender's limits on a scene's frames (Scene.frame_start / frame_end: 0 - MAX_FRAME, 1048574
+#: in 3.4 to 5.2; frame_current also goes down to -MAX_FRAME), read before the add-on loads.
+MAX_FRAME = bpy.types.Scene.bl_rna.properties["frame_end"].hard_max
 #: The scene settings' frame rate range (properties.py): the core bakes one key a frame.
 FPS_RANGE = (0.001, 1000.0)
 #: Cycles' sample count and Blender's render size limits.
@@ -323,7 +322,7 @@ def check_ranges(kw, options, properties, settings):
             f = fields[prop]
             lo, hi, unit, is_int = f.min, f.max, f.unit, f.is_int
             if is_int:  # Blender's int properties are 32-bit (properties.make_property)
-                lo, hi = max(lo, -INT32_MAX), min(hi, INT32_MAX)
+                lo, hi = max(lo, -properties.INT32_MAX), min(hi, properties.INT32_MAX)
         elif prop in ("warmup", "predator_radius"):
             rna = settings.bl_rna.properties[prop]
             lo, hi, unit, is_int = rna.hard_min, rna.hard_max, "", False

@@ -18,6 +18,8 @@ from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProp
 from . import compat
 
 INT32_MAX = 2**31 - 1
+#: Blender's last frame (MAXFRAME): a scene's frame_start and frame_end lie in [0, MAX_FRAME].
+MAX_FRAME = bpy.types.Scene.bl_rna.properties["frame_end"].hard_max
 
 # How each unit of the core's table shows in Blender: a float subtype where Blender has one
 # (it then displays and converts the unit itself), else the unit is written after the name.
@@ -297,9 +299,9 @@ def _settings_annotations():
         "use_scene_frames": BoolProperty(
             name="Scene Frame Range", default=True,
             description="Bake the scene's frame range; off: the range below"),
-        "frame_start": IntProperty(name="Start", default=1, min=0, max=1048574,
+        "frame_start": IntProperty(name="Start", default=1, min=0, max=MAX_FRAME,
                                    description="First frame of the bake"),
-        "frame_end": IntProperty(name="End", default=250, min=0, max=1048574,
+        "frame_end": IntProperty(name="End", default=250, min=0, max=MAX_FRAME,
                                  description="Last frame of the bake"),
         "use_scene_fps": BoolProperty(
             name="Scene Frame Rate", default=True,
