@@ -109,7 +109,8 @@ def stage(scene, school_name, frame, samples=16, resolution=(960, 540), file_for
 
 
 def render_still(scene, filepath):
-    """Render the current frame to exactly ``filepath`` (no extension added or changed)."""
-    scene.render.filepath = filepath
-    scene.render.use_file_extension = False
-    bpy.ops.render.render(write_still=True, scene=scene.name)
+    """Render the current frame to exactly ``filepath``, in the scene's file format: no
+    extension added or changed, and a ``#`` in it is not a frame number (the render is saved
+    from the Render Result, not written through ``render.filepath``'s frame pattern)."""
+    bpy.ops.render.render(write_still=False, scene=scene.name)
+    bpy.data.images["Render Result"].save_render(filepath=filepath, scene=scene)

@@ -157,6 +157,7 @@ def test_a_failed_save_exits_1_with_one_line(cli, tmp_path):
     ("still.exr", (b"v/1\x01",)),
     ("still.tif", (b"II*\x00", b"MM\x00*")),
     ("still.webp", (b"RIFF",)),
+    ("still #1.png", (b"\x89PNG\r\n\x1a\n",)),  # "#" is no frame number here
 ])
 def test_render_format_follows_the_extension(cli, name, magic, tmp_path):
     still = tmp_path / name
