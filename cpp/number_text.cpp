@@ -1,5 +1,6 @@
 #include "number_text.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -36,15 +37,11 @@ template <class Real>
 std::string shortest(Real value) {
   if (std::isnan(value)) return "nan";
   if (std::isinf(value)) return value < 0 ? "-inf" : "inf";
-  // The least precision that reads back as the value: at most 9 significant digits for a
-  // float, 17 for a double.
+  // std::to_chars without a precision writes the fewest digits that read back as the same
+  // float or double (C++17).
   char text[40];
-  for (int precision = 0; precision < 17; ++precision) {
-    std::snprintf(text, sizeof text, "%.*e", precision, double(value));
-    const Real back = sizeof(Real) == sizeof(float) ? Real(std::strtof(text, nullptr)) : Real(std::strtod(text, nullptr));
-    if (back == value) break;
-  }
-  return layout(text);
+  const std::to_chars_result end = std::to_chars(text, text + sizeof text, value, std::chars_format::scientific);
+  return layout(std::string(text, end.ptr));
 }
 
 }  // namespace
