@@ -273,11 +273,13 @@ void set_vector(const char* name, double* out, const py::handle& value) {
   if (v.size() != 3) {
     throw py::value_error(std::string(name) + " must be 3 numbers (m), got " + std::to_string(v.size()));
   }
-  const bool size = std::string(name) == "boundary_size";
-  if (!size) shoal::validate_point(name, v.data());  // a point
-  for (int a = 0; a < 3 && size; ++a) {
-    if (!std::isfinite(v[a])) throw py::value_error(std::string(name) + " must be finite, got " + std::string(py::repr(value)));
-    if (v[a] <= 0.0) throw py::value_error("boundary_size must be positive (m), got " + std::string(py::repr(value)));
+  if (std::string(name) != "boundary_size") {
+    shoal::validate_point(name, v.data());  // a point
+  } else {
+    for (int a = 0; a < 3; ++a) {
+      if (!std::isfinite(v[a])) throw py::value_error(std::string(name) + " must be finite, got " + std::string(py::repr(value)));
+      if (v[a] <= 0.0) throw py::value_error("boundary_size must be positive (m), got " + std::string(py::repr(value)));
+    }
   }
   for (int a = 0; a < 3; ++a) out[a] = v[a];
 }
