@@ -42,6 +42,21 @@ void require_spawn_sphere(const SchoolParams& p) {
   }
 }
 
+// The container, when there is one, lies within the range too: a fish kept inside it stays
+// where float32 holds its substeps. (A box's half-extent on each axis; a sphere's radius,
+// boundary_size's first value, on all three.)
+void require_container(const SchoolParams& p) {
+  if (p.boundary == BoundaryShape::kNone) return;
+  for (int a = 0; a < 3; ++a) {
+    const double extent = p.boundary == BoundaryShape::kBox ? p.boundary_size[a] : p.boundary_size[0];
+    if (std::fabs(p.boundary_center[a]) + extent <= kMaxCoordinate) continue;
+    const std::string bound = number_text(kMaxCoordinate);
+    fail("the container, boundary_center +- boundary_size, must lie within [-" + bound + ", " + bound +
+         "] m on each axis, got " + number_text(p.boundary_center[a]) + " +- " + number_text(extent) + " on " +
+         "xyz"[a]);
+  }
+}
+
 void validate_boundary(const SchoolParams& p) {
   const int shape = static_cast<int>(p.boundary);
   if (shape < 0 || shape > 2) fail("boundary must be none, box or sphere, got " + std::to_string(shape));
@@ -54,6 +69,7 @@ void validate_boundary(const SchoolParams& p) {
       fail("boundary_size must be positive (m), got " + number_text(p.boundary_size[a]));
     }
   }
+  require_container(p);
 }
 
 void require_order(const char* low_name, double low, const char* high_name, double high) {

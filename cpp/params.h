@@ -167,7 +167,8 @@ struct SchoolParams {
   BoundaryShape boundary = BoundaryShape::kNone;
   /// Container centre, m, each coordinate within +-kMaxCoordinate.
   double boundary_center[3] = {0.0, 0.0, 0.0};
-  /// Box half-extents, m; for a sphere only [0] is used, as its radius.
+  /// Box half-extents, m; for a sphere only [0] is used, as its radius. The container lies within
+  /// +-kMaxCoordinate on each axis (boundary_center +- these).
   double boundary_size[3] = {10.0, 10.0, 10.0};
   /// Point the school spawns around, m, each coordinate within +-kMaxCoordinate (with the
   /// spawn sphere, spawn_radius).

@@ -31,6 +31,17 @@ def test_the_spawn_sphere_lies_within_the_range():
         shoal.School(params)
 
 
+@pytest.mark.parametrize("shape, size, axis", [("box", (1.0, 1.0, 1500.0), "z"), ("sphere", (1500.0, 1.0, 1.0), "x")])
+def test_the_container_lies_within_the_range(shape, size, axis):
+    # A sphere's radius is boundary_size's first value, on every axis.
+    far = shoal.SchoolParams(count=5, boundary=shape, boundary_center=(9000.0, 0.0, -9000.0), boundary_size=size)
+    with pytest.raises(ValueError, match=rf"^the container, boundary_center \+- boundary_size, must lie within "
+                                         rf"\[-10000, 10000\] m on each axis, got -?9000 \+- 1500 on {axis}$"):
+        shoal.School(far)
+    shoal.School(far.replace(boundary_size=tuple(min(v, 1000.0) for v in size), spawn_center=(9000.0, 0.0, -9000.0)))
+    shoal.School(far.replace(boundary="none"))  # no container: its size is not used
+
+
 def test_a_school_at_the_bound_swims_as_one_at_the_origin():
     # The bound's reason (params.h): at 10,000 m float32 still holds a substep's move to a
     # quarter of a millimetre, so the school's mean speed is what it is at the origin.
