@@ -380,7 +380,7 @@ infinite values raise ValueError naming the parameter and its allowed range.)doc
   cls.def_property(
       "boundary_size", [](const SchoolParams& p) { return py::make_tuple(p.boundary_size[0], p.boundary_size[1], p.boundary_size[2]); },
       [](SchoolParams& p, const py::object& v) { set_field(p, "boundary_size", v); },
-      "box half-extents, or the sphere's radius as the first number [m]");
+      "box half-extents, or the sphere's radius as the first number [m]; the container lies within +-MAX_COORDINATE on each axis");
   cls.def_property(
       "spawn_center", [](const SchoolParams& p) { return py::make_tuple(p.spawn_center[0], p.spawn_center[1], p.spawn_center[2]); },
       [](SchoolParams& p, const py::object& v) { set_field(p, "spawn_center", v); },
