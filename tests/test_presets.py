@@ -1,6 +1,6 @@
 """The presets, checked by the order parameters (Couzin et al. 2002; Tunstrom et al. 2013): each
 lands in its state from a random start and stays there, and the schooling preset's nearest
-neighbour is 0.5 - 1.2 body lengths (Pitcher & Partridge 1979).
+neighbour is 0.5 - 1 body length (Pitcher & Partridge 1979).
 
 The figures quoted below were measured with every preset through ``shoal.preset`` for seeds
 0 - 19 at 100 and at 300 fish, 60 s at 24 fps (docs/presets.md has the table). A state counts as
@@ -94,11 +94,12 @@ def test_schooling_polarizes_from_a_random_start_and_stays_polarized(schooling):
     assert len(failed) <= 1, failed
 
 
-def test_schooling_nearest_neighbour_is_half_to_one_and_a_fifth_body_length(schooling):
+def test_schooling_nearest_neighbour_is_half_to_one_body_length(schooling):
+    # Pitcher & Partridge 1979: about 0.5 - 1 L (60 s runs at 28d70f4: 0.74 - 0.78 L at 100 - 300 fish).
     def check(tr):
         nnd = metrics.nearest_neighbour_distance(tr.positions[-96::12]) / tr.body_lengths
         median = float(np.median(nnd))
-        return None if 0.5 <= median <= 1.2 else f"median nearest neighbour {median:.2f} L"
+        return None if 0.5 <= median <= 1.0 else f"median nearest neighbour {median:.2f} L"
 
     assert failures(schooling, check) == {}
 
@@ -131,7 +132,7 @@ def big_school(seed):
         return reason
     nnd = metrics.nearest_neighbour_distance(school.positions) / school.body_lengths
     nnd = float(np.median(nnd))
-    if not 0.5 <= nnd <= 1.2:
+    if not 0.5 <= nnd <= 1.0:  # Pitcher & Partridge 1979: about 0.5 - 1 L
         return f"median nearest neighbour {nnd:.2f} L"
     neighbours = float(np.median(school.steering()["neighbours"]))
     return f"{neighbours:.0f} neighbours each: a crushed school" if neighbours > 250 else None
@@ -313,14 +314,14 @@ def tight_ball(tr):
 
 def test_bait_ball_without_a_predator_is_a_loose_aggregation(bait_ball_alone):
     # No threat, no ball: the preset's own pulls keep an ordinary, disordered school round its
-    # home point, at an ordinary spacing (0.5 - 1.2 L, Pitcher & Partridge 1979).
+    # home point, at an ordinary spacing (about 0.5 - 1 L, Pitcher & Partridge 1979).
     def check(tr):
         settled = slice(5 * int(FPS), None)
         rg = gyration_radius_L(tr)[settled] / tr.count ** (1 / 3)
         if np.median(rg) < LOOSE or np.mean(rg <= TIGHT) > 0.02:
             return f"radius of gyration median {np.median(rg):.2f}, min {rg.min():.2f} N^(1/3) L: a ball"
         nnd = np.median(metrics.nearest_neighbour_distance(tr.positions[settled][::24]) / tr.body_lengths)
-        if not 0.5 <= nnd <= 1.2:
+        if not 0.5 <= nnd <= 1.0:
             return f"median nearest neighbour {nnd:.2f} L"
         p, _ = order(tr)
         if np.median(p[settled]) >= 0.35:

@@ -46,7 +46,7 @@ def test_school_stays_together(long_run):
 
 def test_nearest_neighbour_distance_is_biological(long_run):
     nn = shoal.metrics.nearest_neighbour_distance(long_run.positions[-240:]) / long_run.body_lengths
-    assert 0.5 <= np.median(nn) <= 1.2  # Pitcher & Partridge 1979: about 0.5 - 1 L
+    assert 0.5 <= np.median(nn) <= 1.0  # Pitcher & Partridge 1979: about 0.5 - 1 L; measured 0.65
 
 
 def test_segment_distance_oracle_against_sampling():
@@ -241,7 +241,7 @@ def test_a_big_school_keeps_its_spacing():
     d = np.linalg.norm(x[sample, None] - x[None], axis=2)
     d[d == 0] = np.inf
     nn = d.min(axis=1) / school.body_lengths[sample]
-    assert 0.5 <= np.median(nn) <= 1.2
+    assert 0.5 <= np.median(nn) <= 1.0
 
 
 @pytest.mark.parametrize("call", ["step", "advance", "simulate"])

@@ -382,22 +382,47 @@ def test_goal_bad_input():
 
 # --- swimming at cruise against the literature ----------------------------------------------------
 
-def test_strouhal_number_at_cruise():
-    # St = f A / U with A the tail tip's peak-to-peak swing, read by forward kinematics from
-    # the bones of cruising fish: 0.2 - 0.4 (Taylor et al. 2003), and St * Sw = A / L.
+def test_swimming_at_cruise_lands_in_the_published_ranges():
+    # Cruising fish, their swimming measured from what the animation shows: the bones, by
+    # forward kinematics, and the tail-beat phase's advance over 4 s (about 12 beats).
+    # - tail tip: peak-to-peak swing about 0.2 L (Bainbridge 1958; Saadat et al. 2017: 0.1 - 0.3);
+    # - stride, Nagai's Sw = U / (f L): carangiform 0.55 - 0.8;
+    # - Strouhal number St = f A / U: 0.2 - 0.4 (Taylor et al. 2003);
+    # - body wave: wavelength 0.9 - 1.2 L over the rear of the body, travelling backwards faster
+    #   than the fish swims, slip U / V = U / (f wavelength) below 1, typically 0.6 - 0.85
+    #   (Barrett et al. 1999).
+    # Measured (seed 8, 30 fish, at 28d70f4): swing 0.18 - 0.21 L, Sw 0.65 - 0.75, St 0.25 - 0.31,
+    # wavelength 0.96 - 1.04 L, slip 0.65 - 0.79. (The check it replaces asserted St * Sw = A / L
+    # of the measured numbers, an identity that could not fail.)
     params = shoal.SchoolParams(count=30, seed=8, wander=0.05)
-    traj = shoal.simulate(params, FPS * 4, fps=240 // 2, warmup=3.0)
+    fps = 120
+    traj = shoal.simulate(params, 4 * fps, fps=fps, warmup=3.0)
+    L = traj.body_lengths.astype(np.float64)
     psi = np.pi + np.cumsum(traj.bone_angles.astype(np.float64), axis=-1)
-    tip = (traj.bone_lengths * np.sin(psi)).sum(axis=-1)  # (F, N), m, sideways in the fish frame
-    # The beat's peak-to-peak swing: 4 |<y e^{-i phi}>| for y = a sin(phi - d), the tail tip's
-    # motion at the beat (its slow bending into turns left out).
-    swing = 4 * np.abs((tip * np.exp(-1j * traj.phases)).mean(axis=0))
-    f = traj.tail_beat_frequency.mean(axis=0)
-    u = traj.speeds.mean(axis=0)
+    joints = np.cumsum(traj.bone_lengths * np.sin(psi), axis=-1) / L[:, None]  # (F, N, 10), L, sideways
+    # The beat's part of each joint's motion: 2 <y e^{-i phi}> for y = a sin(phi - d) (its slow
+    # bending into turns averages out); 4 |.| is the peak-to-peak swing.
+    phasor = (joints * np.exp(-1j * traj.phases.astype(np.float64))[..., None]).mean(axis=0)  # (N, 10)
+    swing = 4 * np.abs(phasor[:, -1])
+    phase = np.unwrap(traj.phases.astype(np.float64), axis=0)
+    f = (phase[-1] - phase[0]) / (2 * np.pi * (traj.frames - 1) / fps)  # Hz, from the beat itself
+    u = traj.speeds.mean(axis=0) / L  # L/s
+    sw = u / f
     st = f * swing / u
+    assert np.all((0.1 <= swing) & (swing <= 0.3)), swing
+    assert np.median(swing) == pytest.approx(0.2, abs=0.02), swing
+    assert 0.55 <= np.median(sw) <= 0.8 and np.mean((0.55 <= sw) & (sw <= 0.8)) >= 0.9, sw
     assert np.all((0.2 <= st) & (st <= 0.4)), st
-    sw = u / (f * traj.body_lengths)
-    np.testing.assert_allclose(st * sw, swing / traj.body_lengths, rtol=1e-6)
+    # The wave: the lag of each joint's motion behind the beat grows toward the tail, one turn a
+    # wavelength (fitted over the joints from 0.4 L back, where the carangiform wave runs).
+    x = np.cumsum(traj.bone_lengths[0]) / L[0]
+    rear = x >= 0.4
+    lag = np.unwrap(-np.angle(phasor[:, rear]), axis=1)
+    wavelength = np.array([2 * np.pi / np.polyfit(x[rear], row, 1)[0] for row in lag])
+    assert 0.9 <= np.median(wavelength) <= 1.2, wavelength
+    slip = u / (f * wavelength)
+    assert np.all((0 < slip) & (slip < 1)), slip  # the wave outruns the fish: it pushes water back
+    assert 0.6 <= np.median(slip) <= 0.85, slip
 
 
 def test_fish_turns_round_from_a_threat_dead_ahead():

@@ -96,7 +96,7 @@ def test_wave_travels_head_to_tail_at_about_one_body_length():
     assert np.all(np.diff(lag[rear]) > 0)
     slope = np.polyfit(x[rear], lag[rear], 1)[0]  # rad per body length
     wavelength = 2 * np.pi / slope
-    assert 0.8 <= wavelength <= 1.2
+    assert 0.9 <= wavelength <= 1.2  # carangiform 0.9 - 1.2 L (Videler 1993); measured 0.99
 
 
 def test_amplitude_grows_with_speed_up_to_cruise():
