@@ -62,10 +62,10 @@ def failures(runs, check):
 
 
 # --------------------------------------------------------------------------------------------
-# schooling: P > 0.9. Measured: 40 of 40 runs (100 and 300 fish) reached it within 163 frames
-# (median 17 at 100 fish, 25 at 300) and none left it in the 60 s (nor in 120 s, 12 more runs);
-# at 1000 fish, 5 of 5 within 122 frames, kept for 120 s. P 1.00 and median nearest neighbour
-# 0.74 - 0.79 L over the last 20 s (0.71 - 0.72 L at 1000 fish).
+# schooling: P > 0.9. Measured at 28d70f4: 40 of 40 runs (100 and 300 fish) reached it within
+# 265 frames (median 18 at 100 fish, 25 at 300; every one but seed 1 at 300 fish within 78) and
+# none left it in the 60 s; at 1000 fish, 3 of 3 within 96 frames. P 1.00 and median nearest
+# neighbour 0.74 - 0.78 L over the last 20 s (0.73 L at 1000 fish).
 
 SCHOOLING_RUNS = [(100, s) for s in range(8)] + [(300, s) for s in range(3)]
 
@@ -148,12 +148,12 @@ def test_schooling_polarizes_ten_thousand_fish_and_keeps_their_spacing():
 
 
 # --------------------------------------------------------------------------------------------
-# milling: M > 0.65 and P < 0.35. Measured: 40 of 40 runs reached it, within 108 frames at the
-# median, 163 at the 90th percentile and 196 at worst (100 fish; 163, 280 and 309 at 300 fish),
-# and stayed in it after: every frame in 38 runs, 99 % of them in the other two (and for 120 s
-# in 12 more runs, reached by frame 233); M 0.85 - 0.88, P 0.05 - 0.13 over the last 20 s. At
-# 30 fish, 30 of 30 runs reached it by frame 496 (median 128) and stayed in it for 85 - 100 %
-# of the frames after.
+# milling: M > 0.65 and P < 0.35. Measured at 28d70f4: 40 of 40 runs reached it, within 112
+# frames at the median, 244 at the 90th percentile and 308 at worst (100 fish; 184, 253 and
+# 258 at 300 fish), and stayed in it after: every frame in 39 runs, 81 % of them in the other
+# (seed 13 at 300 fish); M 0.85 - 0.88, P 0.05 - 0.09 over the last 20 s. At 30 fish, 30 of 30
+# runs reached it, at a median of 190 frames, all but seeds 3 (835) and 301 (485) by 446, and
+# stayed in it for 80 - 100 % of the frames after.
 
 MILLING_RUNS = [(100, s) for s in range(10)] + [(300, s) for s in range(3)]
 # Which seeds of a 30-fish mill are late is chaotic: any change of rounding reshuffles them.
@@ -210,7 +210,7 @@ def test_milling_circles_round_its_home_point(milling):
 
 # --------------------------------------------------------------------------------------------
 # swarming: P < 0.35 and M < 0.35, and still one cohesive group. Measured: 40 of 40 runs in the
-# state from the first frame, in it for 96.5 - 100 % of the 60 s (P, the sum of 100 random
+# state from the first frame, in it for 99.8 - 100 % of the 60 s (P, the sum of 100 random
 # headings, crosses 0.35 now and then at 100 fish); radius of gyration 0.8 - 1.1 N^(1/3) L,
 # steady from 10 s on.
 
@@ -250,12 +250,13 @@ def test_swarming_stays_a_disordered_cohesive_swarm(swarming):
 # 1 L) swims in at 4 L/s, then circles the school at 3 L/s 2.5 L outside a ball's radius (0.31
 # N^(1/3) L) or sits 1.5 L outside it, and leaves at BAIT_LEAVE s, at 4 L/s, straight away from
 # the school. Measured (docs/presets.md has the table; 20 seeds each way at 100 and 300 fish):
-# without a predator 0.60 - 0.63 N^(1/3) at 100 fish and 0.47 - 0.49 at 300, never a tight
-# ball, median nearest neighbour 0.59 - 0.69 L; with one, a tight ball 20 - 90 frames after
-# the first fish sensed it, in it for 89 - 100 % of the frames until the predator left,
-# within 0.8 L of home; loose again (above 0.35 N^(1/3)) within 7.1 s of its leaving at 100
-# fish (median 5.5 - 5.8 s), 11 s at 300 (median 9.7 - 10.2 s), and 0.42 - 0.61 N^(1/3) 20 s
-# after.
+# at 28d70f4, without a predator 0.59 - 0.62 N^(1/3) at 100 fish and 0.47 - 0.48 at 300, never
+# a tight ball, median nearest neighbour 0.59 - 0.70 L; with one, a tight ball 19 - 107 frames
+# after the first fish sensed it, in it for 78 - 100 % of the frames until the predator left
+# (under 90 % in 4 of 80 runs: seeds 2 and 13 circling and 13 sitting at 100 fish, 14 circling
+# at 300), within 0.9 L of home; loose again (above 0.35 N^(1/3)) within 7.3 s of its leaving at
+# 100 fish (median 6.3 - 6.6 s), 12.4 s at 300 (median 10.7 - 10.9 s), and 0.43 - 0.61 N^(1/3)
+# 20 s after.
 
 BAIT_RUNS = [("circle", 100, s) for s in range(3)] + [("sit", 100, s) for s in range(3)] \
     + [("circle", 300, 0), ("sit", 300, 0)]

@@ -5,7 +5,7 @@ what makes its state, every parameter its state depends on, so that a change of 
 defaults does not silently move a preset out of its state. What each one is, the mechanism
 and the figures measured are in docs/presets.md; in short (P polarization, M milling):
 
-- ``schooling``: a polarized school, P > 0.9 within 1 - 2 s (median) at 30 - 1000 fish (7 s at
+- ``schooling``: a polarized school, P > 0.9 within 1 - 2 s (median) at 30 - 1000 fish (11 s at
   worst), and within 8 s at the median at 10,000 fish (20 s at worst, when the random start
   splits into sub-schools that have to find each other again). Strong, fast alignment over a
   wide zone of orientation (Couzin et al. 2002: a wide orientation zone gives a parallel
@@ -13,7 +13,7 @@ and the figures measured are in docs/presets.md; in short (P polarization, M mil
   force slack within 1.3 times the school's natural radius), so that the nearest neighbour
   stays 0.5 - 0.8 L at every size; a brisk cruise, so that the domains a random start orders
   into mix and merge before they can settle into circling each other.
-- ``milling``: a torus, M > 0.65 and P < 0.35, within about 4 s (median, 100 fish; 7 s at
+- ``milling``: a torus, M > 0.65 and P < 0.35, within about 5 s (median, 100 fish; 8 s at
   300) and 13 s at worst in the runs measured at 100 - 300 fish (9 s at the median at 1000
   fish); 30 fish mill too, less steadily. A harmonic pull toward a home
   point (``anchoring``, the point is ``spawn_center``) holds the school in place; a turn-rate
@@ -26,7 +26,7 @@ and the figures measured are in docs/presets.md; in short (P polarization, M mil
   alignment, heading noise.
 - ``bait_ball``: a loose, disordered aggregation round its home point (``spawn_center``)
   that packs into a tight ball within about a second of a fish sensing a predator, stays one
-  while the predator is about, and loosens again some 5 - 11 s after it has gone: the threat
+  while the predator is about, and loosens again some 5 - 12 s after it has gone: the threat
   level (``threat_memory``) shortens the spacing (``threat_compaction``) and strengthens the
   pulls that hold the school together and in place (``threat_cohesion``). No alignment, so
   the ball does not swim off or polarize; no fish comes closer to the predator than
