@@ -1,6 +1,8 @@
 #include "params.h"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "number_text.h"
@@ -54,6 +56,36 @@ void require_container(const SchoolParams& p) {
     fail("the container, boundary_center +- boundary_size, must lie within [-" + bound + ", " + bound +
          "] m on each axis, got " + number_text(p.boundary_center[a]) + " +- " + number_text(extent) + " on " +
          "xyz"[a]);
+  }
+}
+
+// The body wave travels back along the body faster than the fish swims forward, or it would
+// push no water back (slip U / V below 1, V = f wavelength: Lighthill 1960; Barrett et al. 1999).
+// A fish swims Sw L a beat and its wave travels the wavelength a beat, so the slip is Sw L /
+// wavelength: every fish's Sw, up to swimming_number (1 + 3 swimming_number_spread) (the spread
+// is truncated at 3 sigma), is under the wavelength (in L). Where the beat is held at
+// max_tail_beat_frequency the stride grows with speed instead, U / f_max, so the fastest speed
+// is under f_max times the wavelength.
+// A derived figure for a message, to three significant digits: 0.805, not 0.8049999999999999.
+std::string three_digits(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", v);
+  return number_text(std::strtod(text, nullptr));
+}
+
+void require_wave_outruns_fish(const SchoolParams& p) {
+  const double stride = p.swimming_number * (1.0 + 3.0 * p.swimming_number_spread);  // L a beat
+  if (!(stride < p.wavelength)) {
+    fail("swimming_number x (1 + 3 swimming_number_spread), the longest stride of a fish (" + three_digits(stride) +
+         " L a beat), must be less than wavelength (" + number_text(p.wavelength) +
+         " L): the body wave must travel back faster than the fish swims");
+  }
+  const double fastest_wave = p.max_tail_beat_frequency * p.wavelength;  // L/s
+  if (!(p.max_speed < fastest_wave)) {
+    fail("max_speed (" + number_text(p.max_speed) + " L/s) must be less than max_tail_beat_frequency x wavelength (" +
+         number_text(p.max_tail_beat_frequency) + " Hz x " + number_text(p.wavelength) + " L = " +
+         three_digits(fastest_wave) + " L/s): at its fastest beat a fish's body wave must still travel back faster than "
+         "it swims");
   }
 }
 
@@ -154,6 +186,7 @@ void validate(const SchoolParams& p) {
   require_order("optimal_distance", p.optimal_distance, "perception_radius", p.perception_radius);
   require_order("cruise_speed", p.cruise_speed, "burst_speed", p.burst_speed);
   require_order("burst_speed", p.burst_speed, "max_speed", p.max_speed);
+  require_wave_outruns_fish(p);
   validate_boundary(p);
 }
 

@@ -144,3 +144,28 @@ def test_a_float32_value_is_written_as_the_float_it_is():
     zeros = np.zeros((1, 3), np.float32)
     with pytest.raises(ValueError, match=r"^predator radii must be in \[0, 10000\] m, got -0.1$"):
         school.set_predators(zeros, zeros, np.array([-0.1], np.float32))
+
+
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        # Sw 1.1 with the default spread of 0.05: the longest stride 1.1 x 1.15, about 1.26 L a beat.
+        (dict(swimming_number=1.1), r"^swimming_number x \(1 \+ 3 swimming_number_spread\), the longest stride of "
+                                    r"a fish \(1\.26 L a beat\), must be less than wavelength \(1 L\): the body wave"),
+        (dict(wavelength=0.7), r"longest stride of a fish \(0\.805 L a beat\), must be less than wavelength \(0\.7 L\)"),
+        (dict(swimming_number=0.8, swimming_number_spread=0.1, wavelength=1.04), r"\(1\.04 L a beat\).*\(1\.04 L\)"),
+        (dict(max_tail_beat_frequency=5.0, wavelength=0.9),
+         r"^max_speed \(10 L/s\) must be less than max_tail_beat_frequency x wavelength \(5 Hz x 0\.9 L = 4\.5 L/s\)"),
+    ],
+)
+def test_the_body_wave_must_outrun_the_fish(kw, match):
+    # Slip U / V = Sw L / wavelength must stay below 1 (Barrett et al. 1999): a wave slower than
+    # the fish pushes no water back. Raised when a school is made from the parameters.
+    params = shoal.SchoolParams(count=5, **kw)
+    with pytest.raises(ValueError, match=match):
+        params.validate()
+    with pytest.raises(ValueError, match=match):
+        shoal.School(params)
+    # Just inside both limits is a school.
+    shoal.School(params.replace(swimming_number=0.99 * params.wavelength / (1 + 3 * params.swimming_number_spread),
+                                max_tail_beat_frequency=1.01 * params.max_speed / params.wavelength))

@@ -23,6 +23,11 @@ def valid_params(draw):
     lo_f, hi_f = sorted([kw["min_tail_beat_frequency"], kw["max_tail_beat_frequency"]])
     kw["min_tail_beat_frequency"], kw["max_tail_beat_frequency"] = lo_f, max(hi_f, 0.1)
     kw["perception_radius"] = max(kw["perception_radius"], kw["collision_distance"], kw["optimal_distance"])
+    # The body wave outruns the fish (validate(), params.cpp): every fish's stride under the
+    # wavelength, and the fastest speed under the fastest beat's wave speed.
+    longest = kw["swimming_number"] * (1 + 3 * kw["swimming_number_spread"])
+    kw["swimming_number"] *= min(1.0, 0.99 * kw["wavelength"] / longest)
+    kw["max_tail_beat_frequency"] = max(kw["max_tail_beat_frequency"], 1.01 * kw["max_speed"] / kw["wavelength"])
     kw["max_substep"] = draw(st.sampled_from([0.001, 0.01, 0.05, 0.1]))
     kw["boundary"] = draw(st.sampled_from(["none", "box", "sphere"]))
     # From tight to roomy: in steps along the school of the spawn lattice (school_spawn.cpp);
