@@ -70,7 +70,8 @@ enum class BoundaryShape : int { kNone = 0, kBox = 1, kSphere = 2 };
     "Nagai's swimming number Sw = U / (f l): body lengths travelled per tail beat; "             \
     "carangiform fish 0.55 - 0.8")                                                               \
   X(swimming_number_spread, REAL, 0.05, 0.0, 0.3, "fraction",                                    \
-    "standard deviation of each fish's Sw as a fraction of the mean (truncated at 3 sigma)")     \
+    "standard deviation of each fish's Sw as a fraction of the mean (truncated at 3 sigma; "    \
+    "the longest stride, Sw (1 + 3 spread), must be under the wavelength)")                      \
   X(min_tail_beat_frequency, REAL, 0.5, 0.05, 50.0, "Hz",                                        \
     "lowest tail-beat frequency: a hovering fish still beats this slowly")                       \
   X(max_tail_beat_frequency, REAL, 25.0, 0.1, 100.0, "Hz",                                       \

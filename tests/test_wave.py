@@ -110,7 +110,10 @@ def test_amplitude_grows_with_speed_up_to_cruise():
 
 
 def test_tail_beat_frequency_is_speed_over_sw_times_length():
-    school = shoal.School(shoal.SchoolParams(count=60, seed=9, swimming_number_spread=0.2, body_length_spread=0.2))
+    # (A wavelength of 1.2 L, so that the fish with the longest stride, 0.7 x 1.6 L a beat, still
+    # has a body wave faster than itself: validate() asks it.)
+    school = shoal.School(shoal.SchoolParams(count=60, seed=9, swimming_number_spread=0.2, body_length_spread=0.2,
+                                             wavelength=1.2))
     school.advance(48, 24)
     p = school.params
     u = np.linalg.norm(school.velocities, axis=1)

@@ -28,7 +28,7 @@ class SchoolParams:
     body_length: float  # mean body length, snout to tail tip [m]
     body_length_spread: float  # standard deviation of body length as a fraction of the mean (truncated at 3 sigma) [fraction]
     swimming_number: float  # Nagai's swimming number Sw = U / (f l): body lengths travelled per tail beat; carangiform fish 0.55 - 0.8
-    swimming_number_spread: float  # standard deviation of each fish's Sw as a fraction of the mean (truncated at 3 sigma) [fraction]
+    swimming_number_spread: float  # standard deviation of each fish's Sw as a fraction of the mean (truncated at 3 sigma; the longest stride, Sw (1 + 3 spread), must be under the wavelength) [fraction]
     min_tail_beat_frequency: float  # lowest tail-beat frequency: a hovering fish still beats this slowly [Hz]
     max_tail_beat_frequency: float  # highest tail-beat frequency (muscle limit, about 25 Hz for a 20 cm fish) [Hz]
     tail_amplitude: float  # peak-to-peak sideways swing of the tail tip at cruise (Bainbridge: about 0.2 L) [L]
