@@ -437,7 +437,7 @@ def _build_bones(context, obj, fractions, snout):
         other.select_set(False)
     obj.select_set(True)
     view_layer.objects.active = obj
-    bpy.ops.object.mode_set(mode='EDIT')
+    _mode_set(context, obj, 'EDIT')
     try:
         edit_bones = obj.data.edit_bones
         x = snout
@@ -453,11 +453,20 @@ def _build_bones(context, obj, fractions, snout):
                 bone.use_connect = True
             parent = bone
     finally:
-        bpy.ops.object.mode_set(mode='OBJECT')
+        _mode_set(context, obj, 'OBJECT')
         obj.select_set(False)
         for other in selected:
             other.select_set(True)
         view_layer.objects.active = previous
+
+
+def _mode_set(context, obj, mode):
+    """``object.mode_set`` on ``obj``. The operator's poll takes the active object from the
+    window's view layer even when a script gave another scene (``context.temp_override(
+    scene=...)``), so name the scene, its view layer and the object explicitly."""
+    with context.temp_override(scene=context.scene, view_layer=context.view_layer,
+                               active_object=obj, object=obj):
+        bpy.ops.object.mode_set(mode=mode)
 
 
 def _add_bodies(request, fish, reps, group_of, collection, snout, made):

@@ -241,3 +241,22 @@ def test_scene_frame_range_and_rate_by_default(core, scene):
     assert (coll["shoal_frame_start"], coll["shoal_frame_end"], coll["shoal_fps"]) == (5, 28, 30.0)
     co = keys(fcurves(helpers.fish_objects()[0].animation_data.action)[0])
     assert co[0, 0] == 5 and co[-1, 0] == 28 and len(co) == 24
+
+
+def test_bake_into_a_scene_that_is_not_the_window_s(core, scene):
+    """A farm script baking each shot's scene in turn (``context.temp_override(scene=...)``):
+    the school goes into that scene, with its bones, and the window's scene is left alone."""
+    shot = bpy.data.scenes.new("Shot2")
+    shot.frame_start, shot.frame_end = 1, FRAMES
+    with bpy.context.temp_override(scene=shot):
+        assert bpy.ops.shoal.bake_school(count=N, seed=SEED, warmup=1.0, body='MESH') == {'FINISHED'}
+    assert [c.name for c in shot.collection.children] == ["Shoal"]
+    assert list(scene.collection.children) == [] and list(scene.objects) == []
+    assert shot.shoal.count == N and scene.shoal.count != N
+    fish = helpers.fish_objects()
+    assert len(fish) == N and all(len(o.data.bones) == 10 for o in fish)
+    assert {o.mode for o in fish} == {'OBJECT'}
+    with bpy.context.temp_override(scene=shot):
+        assert bpy.ops.shoal.bake_school(count=N, seed=SEED, warmup=1.0, body='MESH') == {'FINISHED'}
+        assert bpy.ops.shoal.clear_school() == {'FINISHED'}
+    assert len(bpy.data.objects) == 0 and len(bpy.data.actions) == 0
