@@ -97,8 +97,10 @@ def validate(request):
         raise ValueError("frame_end (%d) must not be before frame_start (%d)"
                          % (request.frame_end, request.frame_start))
     _validate_size(request)
-    if not (request.fps > 0.0 and np.isfinite(request.fps)):
-        raise ValueError("fps must be a positive number, got %r" % (request.fps,))
+    lo, hi = properties.FPS_RANGE
+    if not lo <= request.fps <= hi:  # also false for nan
+        raise ValueError("fps must be in [%g, %g] (a frame is one step of at most 60 s), got %r"
+                         % (lo, hi, request.fps))
     if not (request.warmup >= 0.0 and np.isfinite(request.warmup)):
         raise ValueError("warmup must be zero or more seconds, got %r" % (request.warmup,))
     if request.body not in BODY_KINDS:

@@ -45,8 +45,9 @@ EXIT_FAILED, EXIT_USAGE, EXIT_UNAVAILABLE = 1, 2, 3
 #: Blender's limits on a scene's frames (Scene.frame_start / frame_end: 0 - MAX_FRAME, 1048574
 #: in 3.4 to 5.2; frame_current also goes down to -MAX_FRAME), read before the add-on loads.
 MAX_FRAME = bpy.types.Scene.bl_rna.properties["frame_end"].hard_max
-#: The scene settings' frame rate range (properties.py): the core bakes one key a frame.
-FPS_RANGE = (0.001, 1000.0)
+#: The scene settings' frame rate range (properties.FPS_RANGE): the core bakes one key a frame
+#: and steps a frame at a time, by at most 60 s.
+FPS_RANGE = (1.0 / 60.0, 1000.0)
 #: Cycles' sample count and Blender's render size limits.
 MAX_SAMPLES = 2**24
 MAX_RESOLUTION = 65536

@@ -18,6 +18,9 @@ from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProp
 from . import compat
 
 INT32_MAX = 2**31 - 1
+#: Frames per second a bake takes: one frame is one step of the core, which takes steps of at
+#: most 60 s (so at least 1/60 fps), and the core's limit of 1000 fps.
+FPS_RANGE = (1.0 / 60.0, 1000.0)
 #: Blender's last frame (MAXFRAME): a scene's frame_start and frame_end lie in [0, MAX_FRAME].
 MAX_FRAME = bpy.types.Scene.bl_rna.properties["frame_end"].hard_max
 
@@ -306,7 +309,7 @@ def _settings_annotations():
         "use_scene_fps": BoolProperty(
             name="Scene Frame Rate", default=True,
             description="Simulate at the scene's frame rate; off: the rate below"),
-        "fps": FloatProperty(name="FPS", default=24.0, min=0.001, max=1000.0, precision=3,
+        "fps": FloatProperty(name="FPS", default=24.0, min=FPS_RANGE[0], max=FPS_RANGE[1], precision=3,
                              description="Frames per second of the simulation (one key a frame)"),
         "warmup": warmup_property(hard_limits=True),
     }

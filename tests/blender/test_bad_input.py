@@ -16,6 +16,7 @@ BAD = [
     (dict(min_speed=5.0, max_speed=1.0), "min_speed"),
     (dict(frame_start=10, frame_end=5), "frame_end"),
     (dict(fps=0.0), "fps"),
+    (dict(fps=0.01), "fps must be in [0.0166667, 1000]"),  # the core's "dt must be" before
     (dict(warmup=-1.0), "warmup"),
     (dict(school_name=""), "school_name"),
     (dict(school_name="a" * 41), "school_name must be at most 40 bytes"),

@@ -88,7 +88,9 @@ BAKE = ["--fish", 3, "--frames", "1-3", "--body", "none"]
 # Run as the README says, without --python-exit-code: only the script's own exit status.
 @pytest.mark.parametrize("args,says", [
     (["--fps", "inf"], "--fps: wants a finite number, got 'inf'"),
-    (["--fps", 0], "--fps: wants frames per second from 0.001 to 1000, got 0"),
+    (["--fps", 0], "--fps: wants frames per second from 0.0166667 to 1000, got 0"),
+    # The core steps a frame at a time, by at most 60 s: slower was its "dt must be" (exit 1).
+    (["--fps", 0.01], "--fps: wants frames per second from 0.0166667 to 1000, got 0.01"),
     (["--fish", 99999999999], "--fish: wants a whole number from 1 to 1000000, got 99999999999"),
     (["--seed", 99999999999], "--seed: wants a whole number from 0 to 2147483647"),
     (["--swimming-number", "nan"], "--swimming-number: wants a finite number"),
