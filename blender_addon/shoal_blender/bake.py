@@ -84,6 +84,12 @@ MAX_NAME_BYTES = 40
 #: bodies (8.5 M keys), the process's resident size grew 172 B a key in Blender 3.4.1 and
 #: 157 B in 5.0.1 (212 B with 2,000 x 250 in 4.5.17), with the trajectory; rounded up.
 BYTES_PER_KEY = 220
+#: What a bake holds in memory a fish besides its keys (bytes): its object, pose, Action and
+#: F-curves, body and evaluated copies. Measured with 20,000 fish x 10 frames against 10,000 x
+#: 60 (peak growth of the resident size): 76 kB with no bodies, 96 kB with cones and 116 kB
+#: with fish meshes in Blender 3.4.1; 100 kB and 141 kB in 5.0.1; rounded up. At 20,000 fish x
+#: 10 frames this is four times what the keys take.
+BYTES_PER_FISH = 150_000
 
 
 def validate(request):
@@ -139,13 +145,14 @@ def _validate_size(request):
     if not isinstance(count, int) or count < 1:
         return  # the core names a bad count
     keys = count * request.frame_count * len(channel_layout())
-    need = keys * BYTES_PER_KEY
+    need = keys * BYTES_PER_KEY + count * BYTES_PER_FISH
     available = available_memory()
     if available is not None and need > available:
         raise ValueError(
-            "%d fish x %d frames is %s keys, about %.1f GB in Blender, and this machine has "
-            "%.1f GB available: bake fewer fish or frames, or the frames in pieces"
-            % (count, request.frame_count, format(keys, ","), need / 1e9, available / 1e9))
+            "%d fish x %d frames is %s keys, about %.1f GB in Blender (%d B a key and %d kB a "
+            "fish), and this machine has %.1f GB available: bake fewer fish or frames, or the "
+            "frames in pieces" % (count, request.frame_count, format(keys, ","), need / 1e9,
+                                  BYTES_PER_KEY, BYTES_PER_FISH // 1000, available / 1e9))
 
 
 def available_memory():

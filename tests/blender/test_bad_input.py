@@ -217,15 +217,28 @@ def test_a_body_mesh_that_cannot_be_one_keeps_the_previous_bake(scene):
 def test_a_bake_too_big_for_the_memory_is_refused_before_it_starts(addon, scene, monkeypatch):
     bake = importlib.import_module(addon.__name__ + ".bake")
     keys = 3 * 12 * len(bake.channel_layout())
-    monkeypatch.setattr(bake, "available_memory", lambda: keys * bake.BYTES_PER_KEY - 1)
+    need = keys * bake.BYTES_PER_KEY + 3 * bake.BYTES_PER_FISH
+    monkeypatch.setattr(bake, "available_memory", lambda: need - 1)
     before = helpers.snapshot()
     with pytest.raises(RuntimeError) as err:
         bpy.ops.shoal.bake_school(count=3, frame_start=1, frame_end=12, body='NONE')
     assert "3 fish x 12 frames is %d keys" % keys in str(err.value)
     assert "available: bake fewer fish or frames" in str(err.value)
     assert helpers.snapshot() == before
-    monkeypatch.setattr(bake, "available_memory", lambda: keys * bake.BYTES_PER_KEY)
+    monkeypatch.setattr(bake, "available_memory", lambda: need)
     assert bpy.ops.shoal.bake_school(count=3, frame_start=1, frame_end=12, body='NONE') == {'FINISHED'}
+
+
+def test_many_fish_over_few_frames_count_what_each_fish_costs(addon, scene, monkeypatch):
+    """20,000 fish x 10 frames took 2.2 - 3.4 GB, though their 3.4 million keys are 0.75 GB
+    at BYTES_PER_KEY: a fish costs memory of its own (objects, pose, Action, body)."""
+    bake = importlib.import_module(addon.__name__ + ".bake")
+    monkeypatch.setattr(bake, "available_memory", lambda: int(2e9))
+    before = helpers.snapshot()
+    with pytest.raises(RuntimeError) as err:
+        bpy.ops.shoal.bake_school(count=20000, frame_start=1, frame_end=10, body='NONE')
+    assert "20000 fish x 10 frames is 3,400,000 keys" in str(err.value), str(err.value)
+    assert helpers.snapshot() == before
 
 
 def test_the_memory_available_is_this_machine_s(addon):
