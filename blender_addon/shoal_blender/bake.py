@@ -41,8 +41,10 @@ class BakeRequest:
     def __init__(self, params, frame_start, frame_end, fps, school_name="Shoal", body='MESH',
                  body_object="", warmup=0.0, obstacle_collection="", container_object="",
                  predator_objects=(), predator_collection="", predator_radius=0.0,
-                 goal_object="", spawn='CUSTOM', metrics=True):
+                 goal_object="", spawn='CUSTOM', metrics=True, threads=0):
         self.params = dict(params)
+        #: Threads the core simulates on; 0: as many as Blender renders with (render_threads).
+        self.threads = threads
         self.warmup = warmup
         self.frame_start = frame_start
         self.frame_end = frame_end
@@ -90,6 +92,8 @@ BYTES_PER_KEY = 220
 #: with fish meshes in Blender 3.4.1; 100 kB and 141 kB in 5.0.1; rounded up. At 20,000 fish x
 #: 10 frames this is four times what the keys take.
 BYTES_PER_FISH = 150_000
+#: The most threads the core takes (cpp/thread_pool.h, kMaxThreads).
+MAX_THREADS = 1024
 
 
 def validate(request):
@@ -122,6 +126,9 @@ def validate(request):
             raise ValueError("body_object %r belongs to a baked school; pick a mesh of your own"
                              % obj.name)
         fish_mesh.body_bounds(obj.data)
+    if not (isinstance(request.threads, int) and 0 <= request.threads <= MAX_THREADS):
+        raise ValueError("threads must be in [0, %d] (0: as many as Blender renders with), "
+                         "got %r" % (MAX_THREADS, request.threads))
     if request.spawn not in SPAWN_KINDS:
         raise ValueError("spawn must be one of %s, got %r" % (", ".join(SPAWN_KINDS), request.spawn))
     if not (request.predator_radius >= 0.0 and np.isfinite(request.predator_radius)):
@@ -172,6 +179,13 @@ def available_memory():
         return None
 
 
+def render_threads(scene):
+    """The threads Blender renders ``scene`` with: ``blender -t N`` (or ``--threads N``) if
+    given, else Render Properties > Performance > Threads when Fixed, else every core. A farm
+    that gives a job a share of a node's cores passes that share with ``-t``."""
+    return max(1, min(int(scene.render.threads), MAX_THREADS))
+
+
 def spawn_center(context, request, around):
     """The point the school spawns around, for ``request.spawn`` (see SPAWN_KINDS), or None
     when the core has no spawn_center (the request's parameters are then left as they are)."""
@@ -213,7 +227,8 @@ def simulate(request, around=None):
     kw = {"warmup": float(request.warmup)} if request.warmup else {}
     if around is not None:
         kw.update(around.core_arguments(shoal))
-    traj = shoal.simulate(params, request.frame_count, fps=float(request.fps), **kw)
+    traj = shoal.simulate(params, request.frame_count, fps=float(request.fps),
+                          threads=int(request.threads), **kw)
     arrays = _checked_arrays(traj, request.frame_count, shoal.BONE_COUNT)
     arrays["trajectory"] = traj
     return arrays
@@ -280,6 +295,7 @@ def bake_school(context, request, progress=True):
     if context.mode != 'OBJECT':
         raise ValueError("baking needs Object Mode (the scene is in %s)" % context.mode)
     around = prepare(context, request)
+    request.threads = request.threads or render_threads(context.scene)
     arrays = simulate(request, around)
     t_sim = time.perf_counter() - t0
     warnings = []
@@ -311,6 +327,7 @@ def bake_school(context, request, progress=True):
     summary["warnings"] = warnings
     summary["surroundings"] = around.describe()
     summary["spawn_center"] = request.params.get("spawn_center")
+    summary["threads"] = request.threads
     return summary
 
 

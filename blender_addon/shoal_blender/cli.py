@@ -9,7 +9,8 @@
 <path> is the add-on's folder: where it is installed (the add-on is then enabled for this run),
 or an unzipped copy. Every option may be left out: the scene's saved school settings, its frame
 range and frame rate are used instead (in a new scene: the core's defaults, frames 1 - 250 at
-24 fps). ``--frames`` and ``--fps`` also set the scene's own range and rate, so the saved file
+24 fps). ``--threads N`` sets the simulation's threads (default: Blender's ``-t N``, else
+its render thread count). ``--frames`` and ``--fps`` also set the scene's own range and rate, so the saved file
 plays what was baked. ``--param NAME=VALUE`` sets any other parameter of shoal.SchoolParams.
 
 What the school swims among, by name in the scene (``--open`` a .blend first under the bpy
@@ -174,6 +175,9 @@ def build_parser():
     p.add_argument("--school", metavar="NAME", help="school (collection) name")
     p.add_argument("--warmup", type=_number, metavar="SECONDS",
                    help="seconds simulated before the first frame")
+    p.add_argument("--threads", type=_whole(0, 1024), metavar="N",
+                   help="threads the simulation runs on (default 0: as many as Blender renders "
+                   "with, which Blender's own -t N sets)")
     p.add_argument("--param", type=_param, action="append", default=[], metavar="NAME=VALUE",
                    help="any other shoal.SchoolParams parameter (repeatable)")
     p.add_argument("--open", metavar="SCENE.blend",
@@ -389,7 +393,7 @@ def run(args, cleanup):
     kw, options = {}, {}
     for option, prop in (("fish", "count"), ("seed", "seed"), ("length", "body_length"),
                          ("swimming_number", "swimming_number"), ("school", "school_name"),
-                         ("warmup", "warmup")):
+                         ("warmup", "warmup"), ("threads", "threads")):
         if getattr(args, option) is not None:
             kw[prop] = getattr(args, option)
             options[prop] = "--" + option.replace("_", "-")

@@ -97,6 +97,11 @@ _BAKE_OPTIONS = {
     "store_metrics": BoolProperty(
         name="Store Metrics", default=True, options=_SKIP,
         description="Compute the school's metrics over time and keep them with the bake"),
+    "threads": IntProperty(
+        name="Threads", default=0, soft_min=0, soft_max=64, options=_SKIP,
+        description="Threads the simulation runs on (the same keys whatever their number); 0: "
+        "as many as Blender renders with (blender -t N, else Render > Performance > Threads). "
+        "Not saved with the scene"),
 }
 
 #: Operator string property -> the scene setting (a pointer) it stands for.
@@ -160,7 +165,7 @@ def resolve(op, scene):
     request = bake.BakeRequest(params, start, end, fps, school_name=school, body=body,
                                body_object=body_object, warmup=values["warmup"],
                                predator_objects=predators, predator_radius=radius,
-                               spawn=spawn, metrics=store, **refs)
+                               spawn=spawn, metrics=store, threads=op.threads, **refs)
     return request, updates
 
 
@@ -215,9 +220,10 @@ def _execute_bake(self, context):
     for warning in summary["warnings"]:
         self.report({'WARNING'}, "Shoal: %s" % warning)
     around = (" among %s" % summary["surroundings"]) if summary["surroundings"] else ""
-    self.report({'INFO'}, "Shoal: baked %d fish x %d frames into '%s'%s (%d keys, %.2f s)" % (
-        summary["fish"], summary["frames"], summary["collection"], around, summary["keys"],
-        summary["seconds"]))
+    self.report({'INFO'}, "Shoal: baked %d fish x %d frames into '%s'%s (%d keys, %.2f s, %d %s)"
+                % (summary["fish"], summary["frames"], summary["collection"], around,
+                   summary["keys"], summary["seconds"], summary["threads"],
+                   "thread" if summary["threads"] == 1 else "threads"))
     return {'FINISHED'}
 
 

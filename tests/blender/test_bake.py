@@ -260,3 +260,33 @@ def test_bake_into_a_scene_that_is_not_the_window_s(core, scene):
         assert bpy.ops.shoal.bake_school(count=N, seed=SEED, warmup=1.0, body='MESH') == {'FINISHED'}
         assert bpy.ops.shoal.clear_school() == {'FINISHED'}
     assert len(bpy.data.objects) == 0 and len(bpy.data.actions) == 0
+
+
+def all_keys():
+    return np.concatenate([keys(fc).ravel() for o in helpers.fish_objects()
+                           for fc in fcurves(o.animation_data.action)])
+
+
+def test_threads_are_blender_s_unless_given_and_change_no_key(core, scene, monkeypatch):
+    """A farm job given a share of a node's cores (``blender -t 2``, or Render > Performance >
+    Threads) bakes on that share, not on every core of the node; ``threads`` overrides it.
+    The keys are the same bits whatever the number."""
+    used = []
+    simulate = core.simulate
+
+    def spy(*args, **kw):
+        used.append(kw.get("threads"))
+        return simulate(*args, **kw)
+
+    monkeypatch.setattr(core, "simulate", spy)
+    scene.render.threads_mode, scene.render.threads = 'FIXED', 3
+    bake(body='NONE')
+    first = all_keys()
+    bake(body='NONE', threads=1)
+    assert used == [3, 1]
+    np.testing.assert_array_equal(all_keys(), first)
+    before = helpers.snapshot()
+    for bad in (-1, 1025):
+        with pytest.raises(RuntimeError, match=r"threads must be in \[0, 1024\]"):
+            bake(body='NONE', threads=bad)
+    assert helpers.snapshot() == before and len(used) == 2

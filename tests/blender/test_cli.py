@@ -5,6 +5,7 @@ import os
 import zipfile
 
 import bpy
+import numpy as np
 import pytest
 
 import helpers
@@ -102,6 +103,7 @@ BAKE = ["--fish", 3, "--frames", "1-3", "--body", "none"]
     (["--frames", "-5-10"], "--frames: frames start at 0 or later, got -5"),
     (["--frames", "1-2000000"], "--frames: frames end at 1048574 at the latest"),
     (["--samples", 0], "--samples: wants a whole number from 1 to"),
+    (["--threads", -1], "--threads: wants a whole number from 0 to 1024, got -1"),
     (["--resolution", "100000x10"], "--resolution: wants a width and height from 4 to"),
     (["--render", "still.gif"], "--render: still.gif: the file name must end in one of"),
     (["--render", "still"], "--render: still: the file name must end in one of"),
@@ -111,6 +113,18 @@ def test_bad_values_exit_2_before_baking(cli, args, says, tmp_path):
     r = helpers.run_blender(cli, BAKE + args + ["--output", out], python_exit_code=False)
     assert_failed(r, 2, says)
     assert "shoal: baked" not in r.stdout and not out.exists()
+
+
+def test_threads_given_bake_the_same_school(cli, tmp_path):
+    out = [tmp_path / ("t%d.blend" % n) for n in (1, 2)]
+    for n, path in zip((1, 2), out):
+        r = helpers.run_blender(cli, BAKE + ["--threads", n, "--output", path])
+        assert r.returncode == 0, r.stdout + r.stderr
+    co = []
+    for path in out:
+        bpy.ops.wm.open_mainfile(filepath=str(path))
+        co.append(helpers.baked_locations())
+    np.testing.assert_array_equal(co[0], co[1])
 
 
 def test_negative_values_reach_their_option(cli, tmp_path):
