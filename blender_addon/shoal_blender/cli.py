@@ -9,7 +9,8 @@
 <path> is the add-on's folder: where it is installed (the add-on is then enabled for this run),
 or an unzipped copy. Every option may be left out: the scene's saved school settings, its frame
 range and frame rate are used instead (in a new scene: the core's defaults, frames 1 - 250 at
-24 fps). ``--threads N`` sets the simulation's threads (default: Blender's ``-t N``, else
+24 fps); Blender's own ``-s`` / ``-e`` before ``-P`` set the scene's range, which is then
+baked. ``--threads N`` sets the simulation's threads (default: Blender's ``-t N``, else
 its render thread count). ``--frames`` and ``--fps`` also set the scene's own range and rate, so the saved file
 plays what was baked. ``--param NAME=VALUE`` sets any other parameter of shoal.SchoolParams.
 
@@ -238,6 +239,26 @@ def script_args(argv):
     return out
 
 
+#: Blender's own options that set the scene's frame range (``blender -b f.blend -s 5 -e 90``).
+BLENDER_FRAME_OPTIONS = ("-s", "--frame-start", "-e", "--frame-end")
+#: Blender's options that run a script, this one among them.
+BLENDER_SCRIPT_OPTIONS = ("-P", "--python")
+
+
+def blender_frame_options(argv):
+    """True if Blender's own command line (before ``--``) set the scene's frame range with -s
+    or -e: the bake then takes the scene's range, whatever range the scene's saved settings
+    hold. Blender applies its options in order, and this script exits Blender, so a -s or -e
+    after ``-P`` would never be applied: CliError(2)."""
+    own = argv[:argv.index("--")] if "--" in argv else list(argv)
+    script = next((i for i, a in enumerate(own) if a in BLENDER_SCRIPT_OPTIONS), len(own))
+    late = [a for a in own[script:] if a in BLENDER_FRAME_OPTIONS]
+    if late:
+        raise CliError(EXIT_USAGE, "Blender's %s comes after -P, which bakes and exits before "
+                       "Blender reads it: give it before -P, or use --frames START-END" % late[0])
+    return any(a in BLENDER_FRAME_OPTIONS for a in own[:script])
+
+
 def _check_writable(option, path):
     """CliError(2) unless ``path`` can be written: not a folder, and its folder exists and
     takes new files, or can be made. Tried before the bake, so that a typo in an output path
@@ -435,6 +456,8 @@ def run(args, cleanup):
     if args.frames is not None or args.fps is not None:
         scene.shoal.use_scene_frames = True
         scene.shoal.use_scene_fps = True
+    if args.blender_frames:  # Blender's -s / -e set the scene's range: that is what to bake
+        scene.shoal.use_scene_frames = True
     _remove_factory_cube(scene)
     try:
         bpy.ops.shoal.bake_school(**kw)
@@ -496,8 +519,10 @@ def main(argv=None):
     for a failure, never a traceback (Blender's ``-P`` without ``--python-exit-code`` would
     exit 0 after one), and what was registered is unregistered again."""
     cleanup = []
+    argv = sys.argv if argv is None else argv
     try:
-        args = build_parser().parse_args(script_args(sys.argv if argv is None else argv))
+        args = build_parser().parse_args(script_args(argv))
+        args.blender_frames = blender_frame_options(argv)
         return run(args, cleanup)
     except CliError as exc:
         return _fail(exc.status, str(exc))

@@ -2,6 +2,7 @@
 
 import json
 import os
+import subprocess
 import zipfile
 
 import bpy
@@ -54,6 +55,28 @@ def test_settings_come_from_the_given_blend(cli, scene, tmp_path):
     bpy.ops.wm.open_mainfile(filepath=str(out))
     assert len(helpers.fish_objects()) == 4
     assert len([o for o in bpy.data.objects if o.type == 'MESH']) == 0
+
+
+@pytest.mark.skipif(helpers.is_module(), reason="the bpy module has no -s / -e")
+def test_blender_s_own_frame_range_is_baked(cli, scene, tmp_path):
+    """``blender -b shot.blend -s 5 -e 20 -P cli.py`` bakes 5 - 20, though the shot was baked
+    before by a script that gave its frames (the saved settings then hold 1 - 10); the same
+    options after -P, which Blender would never read, are a usage error."""
+    assert bpy.ops.shoal.bake_school(count=3, frame_start=1, frame_end=10, body='NONE') == {'FINISHED'}
+    blend = str(tmp_path / "shot.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=blend)
+    out = tmp_path / "baked.blend"
+    base = [bpy.app.binary_path, "-b", blend, "--factory-startup"]
+    for frames, tail, status in ((["-s", "5", "-e", "20"], [], 0),
+                                 ([], ["-e", "20"], 2)):
+        cmd = base + frames + ["-P", cli] + tail + ["--", "--output", str(out)]
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+        assert r.returncode == status, r.stdout + r.stderr
+    assert "Blender's -e comes after -P" in errors(r)[0], r.stderr
+    bpy.ops.wm.open_mainfile(filepath=str(out))
+    coll = bpy.data.collections["Shoal"]
+    assert (coll["shoal_frame_start"], coll["shoal_frame_end"]) == (5, 20)
+    assert (bpy.context.scene.frame_start, bpy.context.scene.frame_end) == (5, 20)
 
 
 @pytest.mark.parametrize("args,status,says", [
