@@ -198,6 +198,24 @@ def apply_updates(scene, updates, body_object):
         settings.body_object = bpy.data.objects.get(body_object)
 
 
+#: The operator's properties that the Adjust Last Operation panel shows after a bake and that
+#: a school's collection records of it (``shoal_settings``, with the frames and body object).
+_RECORDED = properties.PARAM_NAMES + ("warmup", "school_name", "body", "spawn",
+                                      "predator_radius", "store_metrics") + tuple(_REFERENCES)
+
+
+def recorded_settings(request, updates):
+    """What a bake was given, as ``bake_school`` takes it: the scene's settings are one set
+    for every school of the scene, so ``bake_school(**coll["shoal_settings"].to_dict())`` is
+    how one of several schools is baked again as it was."""
+    out = {n: list(updates[n]) if isinstance(updates[n], tuple) else updates[n]
+           for n in _RECORDED}
+    out.update(predator_objects=", ".join(updates["predator_objects"]),
+               body_object=request.body_object, frame_start=int(request.frame_start),
+               frame_end=int(request.frame_end), fps=float(request.fps))
+    return out
+
+
 def _execute_bake(self, context):
     scene = context.scene
     try:
@@ -210,9 +228,10 @@ def _execute_bake(self, context):
         self.report({'ERROR'}, "Shoal: %s" % exc)
         return {'CANCELLED'}
     apply_updates(scene, updates, request.body_object)
+    bpy.data.collections[summary["collection"]]["shoal_settings"] = recorded_settings(request,
+                                                                                      updates)
     # Show the values used in the Adjust Last Operation panel (a redo then bakes them again).
-    for name in properties.PARAM_NAMES + ("warmup", "school_name", "body", "spawn",
-                                          "predator_radius", "store_metrics") + tuple(_REFERENCES):
+    for name in _RECORDED:
         setattr(self, name, updates[name])
     self.predator_objects = ", ".join(updates["predator_objects"])
     if self.properties.is_property_set("preset"):

@@ -290,3 +290,19 @@ def test_threads_are_blender_s_unless_given_and_change_no_key(core, scene, monke
         with pytest.raises(RuntimeError, match=r"threads must be in \[0, 1024\]"):
             bake(body='NONE', threads=bad)
     assert helpers.snapshot() == before and len(used) == 2
+
+
+def test_one_of_several_schools_bakes_again_from_its_own_record(core, scene):
+    """The scene's settings are those of its last bake, whichever school that was: a school's
+    collection records what it was baked with, and baking it again from that gives its keys
+    back, though another school with other settings was baked since."""
+    bake(school_name="Herring", count=3, seed=4, spawn_center=(3.0, 0.0, 0.0), body='NONE')
+    first = helpers.baked_locations("Herring")
+    bake(school_name="Sprat", count=4, seed=5, spawn_center=(30.0, 0.0, 0.0), min_speed=0.3,
+         frame_end=12, body='CONE')
+    record = bpy.data.collections["Herring"]["shoal_settings"].to_dict()
+    assert (record["count"], record["seed"], record["body"]) == (3, 4, 'NONE')
+    assert (record["frame_start"], record["frame_end"]) == (1, FRAMES)
+    assert bpy.ops.shoal.bake_school(**record) == {'FINISHED'}
+    np.testing.assert_array_equal(helpers.baked_locations("Herring"), first)
+    assert len(helpers.fish_objects("Sprat")) == 4
