@@ -271,6 +271,11 @@ class Progress:
             self.wm.progress_begin(0, self.total)
         self.update(0)
 
+    def stage(self, text):
+        """One line saying what the bake does next, in background (the UI has its bar)."""
+        if self.wm is None:
+            print("shoal: %s: %s" % (self.label, text), flush=True)
+
     def update(self, done):
         if self.wm is not None:
             self.wm.progress_update(done)
@@ -296,6 +301,11 @@ def bake_school(context, request, progress=True):
         raise ValueError("baking needs Object Mode (the scene is in %s)" % context.mode)
     around = prepare(context, request)
     request.threads = request.threads or render_threads(context.scene)
+    prog = Progress(context, "baking %s" % request.school_name) if progress else None
+    if prog is not None:
+        prog.stage("simulating %d fish x %d frames after %g s of warm-up, on %d thread%s"
+                   % (request.params["count"], request.frame_count, request.warmup,
+                      request.threads, "" if request.threads == 1 else "s"))
     arrays = simulate(request, around)
     t_sim = time.perf_counter() - t0
     warnings = []
@@ -308,7 +318,6 @@ def bake_school(context, request, progress=True):
     t_metrics = time.perf_counter() - t0 - t_sim
     clear_school(request.school_name, kept=warnings)
     created = []
-    prog = Progress(context, "baking %s" % request.school_name) if progress else None
     try:
         summary = _build(context, request, arrays, created, prog)
         collection = bpy.data.collections[summary["collection"]]
@@ -391,6 +400,8 @@ def _build(context, request, arrays, made, prog):
     body_lengths = arrays["body_lengths"]
     frames_n, count = positions.shape[:2]
     digits = max(3, len(str(count - 1)))
+    if prog is not None:
+        prog.stage("making %d fish (objects, bones, bodies)" % count)
 
     collection = _tag(bpy.data.collections.new(name), name, made)
     context.scene.collection.children.link(collection)
@@ -445,6 +456,7 @@ def _build(context, request, arrays, made, prog):
             prog.update(i + 1)
     if prog is not None:
         prog.update(count)
+        prog.stage("evaluating frame %d" % context.scene.frame_current)
     context.scene.frame_set(context.scene.frame_current)
     return {
         "school": name, "collection": collection.name, "fish": count, "frames": frames_n,
