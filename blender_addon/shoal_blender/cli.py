@@ -4,7 +4,7 @@
         --seed S --length METRES --swimming-number SW [--body mesh|cone|none] \\
         [--preset NAME] [--obstacles COLLECTION] [--container OBJECT] [--predator OBJECT ...] \\
         [--goal OBJECT] [--metrics out.json] [--plot out.png] \\
-        [--output out.blend] [--render still.png]
+        [--output out.blend [--compress]] [--render still.png]
 
 <path> is the add-on's folder: where it is installed (the add-on is then enabled for this run),
 or an unzipped copy. Every option may be left out: the scene's saved school settings, its frame
@@ -208,6 +208,9 @@ def build_parser():
     p.add_argument("--plot", metavar="OUT.png",
                    help="draw the school's metrics over time to this PNG (needs matplotlib)")
     p.add_argument("--output", metavar="OUT.blend", help="save the baked scene here")
+    p.add_argument("--compress", action="store_true",
+                   help="save --output compressed: about a fifth of the size (10,000 fish x 60 "
+                   "frames: 190 MB, not 940 MB), a few seconds more")
     p.add_argument("--render", type=_image_path, metavar="STILL.png",
                    help="render a still (Cycles, CPU) here; its format from the extension: "
                    "%s" % ", ".join(sorted(RENDER_FORMATS)))
@@ -495,7 +498,8 @@ def run(args, cleanup):
         path = os.path.abspath(args.output)
         try:
             os.makedirs(os.path.dirname(path), exist_ok=True)
-            result = bpy.ops.wm.save_as_mainfile(filepath=path)
+            save = {"compress": True} if args.compress else {}  # else Blender's default
+            result = bpy.ops.wm.save_as_mainfile(filepath=path, **save)
         except (OSError, RuntimeError) as exc:
             raise CliError(EXIT_FAILED, "could not save %s: %s" % (path, _operator_message(exc)))
         if 'FINISHED' not in result or not os.path.isfile(path):

@@ -150,6 +150,16 @@ def test_threads_given_bake_the_same_school(cli, tmp_path):
     np.testing.assert_array_equal(co[0], co[1])
 
 
+def test_compress_saves_a_compressed_blend(cli, tmp_path):
+    out = tmp_path / "small.blend"
+    r = helpers.run_blender(cli, BAKE + ["--output", out, "--compress"])
+    assert r.returncode == 0, r.stdout + r.stderr
+    with open(out, "rb") as f:
+        assert f.read(4) == b"\x28\xb5\x2f\xfd"  # zstd, Blender's compression since 3.0
+    bpy.ops.wm.open_mainfile(filepath=str(out))
+    assert len(helpers.fish_objects()) == 3
+
+
 def test_negative_values_reach_their_option(cli, tmp_path):
     """A value like -1,0,2 is the option's value, not an option of its own."""
     out = tmp_path / "centre.blend"
