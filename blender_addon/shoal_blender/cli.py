@@ -10,9 +10,10 @@
 or an unzipped copy. Every option may be left out: the scene's saved school settings, its frame
 range and frame rate are used instead (in a new scene: the core's defaults, frames 1 - 250 at
 24 fps); Blender's own ``-s`` / ``-e`` before ``-P`` set the scene's range, which is then
-baked. ``--threads N`` sets the simulation's threads (default: Blender's ``-t N``, else
-its render thread count). ``--frames`` and ``--fps`` also set the scene's own range and rate, so the saved file
-plays what was baked. ``--param NAME=VALUE`` sets any other parameter of shoal.SchoolParams.
+baked. ``--threads N`` sets the simulation's threads (default: Blender's ``-t N``, else its
+render thread count). ``--frames`` and ``--fps`` also set the scene's own range and rate, so
+the saved file plays what was baked. ``--param NAME=VALUE`` sets any other parameter of
+shoal.SchoolParams.
 
 What the school swims among, by name in the scene (``--open`` a .blend first under the bpy
 module, which takes none on its command line): ``--obstacles COLLECTION``, ``--container

@@ -309,7 +309,8 @@ def _settings_annotations():
         "use_scene_fps": BoolProperty(
             name="Scene Frame Rate", default=True,
             description="Simulate at the scene's frame rate; off: the rate below"),
-        "fps": FloatProperty(name="FPS", default=24.0, min=FPS_RANGE[0], max=FPS_RANGE[1], precision=3,
+        "fps": FloatProperty(name="FPS", default=24.0, min=FPS_RANGE[0], max=FPS_RANGE[1],
+                             precision=3,
                              description="Frames per second of the simulation (one key a frame)"),
         "warmup": warmup_property(hard_limits=True),
     }
