@@ -292,6 +292,24 @@ def _check_writable(option, path):
         raise CliError(EXIT_USAGE, "%s: %s (%s)" % (option, what, exc.strerror or exc))
 
 
+OUTPUT_OPTIONS = ("output", "render", "metrics", "plot")
+
+
+def resolve_outputs(args):
+    """Blender's ``//`` (relative to the .blend) in an output path, made absolute against the
+    .blend given to Blender or to ``--open``; CliError(2) when no .blend is given. A plain
+    POSIX path keeps a leading ``//``, so ``--output //baked.blend`` went to /baked.blend."""
+    blend = os.path.abspath(args.open) if args.open else bpy.data.filepath
+    for option in OUTPUT_OPTIONS:
+        path = getattr(args, option)
+        if not (path and path.startswith("//")):
+            continue
+        if not blend:
+            raise CliError(EXIT_USAGE, "--%s %s: '//' is relative to the .blend, and no .blend "
+                           "was given" % (option, path))
+        setattr(args, option, os.path.join(os.path.dirname(blend), path[2:]))
+
+
 def check_paths(args):
     for option, path in (("--output", args.output), ("--render", args.render),
                          ("--metrics", args.metrics), ("--plot", args.plot)):
@@ -406,6 +424,7 @@ def _open(path):
 
 
 def run(args, cleanup):
+    resolve_outputs(args)
     check_paths(args)
     if args.open:
         _open(args.open)

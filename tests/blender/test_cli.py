@@ -150,6 +150,24 @@ def test_threads_given_bake_the_same_school(cli, tmp_path):
     np.testing.assert_array_equal(co[0], co[1])
 
 
+def test_outputs_relative_to_the_blend(cli, scene, tmp_path):
+    """``//`` is Blender's folder of the .blend: the baked file and the metrics go next to the
+    shot (the file went to /baked.blend); without a .blend it is a usage error."""
+    shots = tmp_path / "shots"
+    shots.mkdir()
+    blend = str(shots / "shot.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=blend)
+    opened = (["--open", blend], None) if helpers.is_module() else ([], blend)
+    r = helpers.run_blender(cli, BAKE + opened[0] + ["--output", "//baked.blend",
+                                                     "--metrics", "//m.json"], blend=opened[1])
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert (shots / "baked.blend").is_file() and (shots / "m.json").is_file()
+    assert "shoal: saved %s" % (shots / "baked.blend") in r.stdout
+    r = helpers.run_blender(cli, BAKE + ["--output", "//baked.blend"], python_exit_code=False)
+    assert_failed(r, 2, "--output //baked.blend: '//' is relative to the .blend, and no .blend "
+                  "was given")
+
+
 def test_compress_saves_a_compressed_blend(cli, tmp_path):
     out = tmp_path / "small.blend"
     r = helpers.run_blender(cli, BAKE + ["--output", out, "--compress"])
