@@ -294,9 +294,16 @@ void School::step(double dt_s) {
   time_s_ += dt_s;
 }
 
+void require_frame_rate(double fps) {
+  if (!(fps * kMaxStep >= 1.0 && fps <= 1000.0)) {  // false for NaN
+    throw std::invalid_argument("fps must be in [1/60, 1000] (a frame is one step, of at most " + number_text(kMaxStep) +
+                                " s), got " + number_text(fps));
+  }
+}
+
 void School::advance(int frames, double fps) {
   if (frames < 0) throw std::invalid_argument("frames must be at least 0, got " + std::to_string(frames));
-  if (!(fps > 0.0 && fps <= 1000.0)) throw std::invalid_argument("fps must be in (0, 1000], got " + number_text(fps));
+  require_frame_rate(fps);
   for (int f = 0; f < frames; ++f) step(1.0 / fps);
 }
 

@@ -25,6 +25,10 @@ struct SteeringBreakdown {
   std::vector<glm::vec3> allocated;  // m/s^2
 };
 
+/// std::invalid_argument naming fps unless it is in [1/60, 1000] frames a second: a frame is
+/// one step, of at most 60 s.
+void require_frame_rate(double fps);
+
 class School {
  public:
   /// Validates `params` (std::invalid_argument naming the parameter) and spawns the school.
@@ -39,7 +43,7 @@ class School {
   /// Advances by dt seconds (finite, > 0, at most 60), split into substeps of at most
   /// max_substep.
   void step(double dt_s);
-  /// Advances by `frames` frames at `fps` frames a second.
+  /// Advances by `frames` frames at `fps` frames a second (require_frame_rate).
   void advance(int frames, double fps);
 
   int count() const { return static_cast<int>(state_.size()); }

@@ -474,7 +474,7 @@ py::dict simulate(const SchoolParams& params, const py::object& frames_arg, cons
   const int frames = whole_argument("frames", frames_arg, 1, std::numeric_limits<int>::max());
   const double fps = real_argument("fps", fps_arg), warmup = real_argument("warmup", warmup_arg);
   const int threads = threads_argument(threads_arg);
-  if (!(fps > 0.0 && fps <= 1000.0)) throw py::value_error("fps must be in (0, 1000], got " + shoal::number_text(fps));
+  shoal::require_frame_rate(fps);
   if (!(warmup >= 0.0 && warmup <= 3600.0)) throw py::value_error("warmup must be in [0, 3600] s, got " + shoal::number_text(warmup));
   // Predator paths: (P, frames, 3) float32, a position per recorded frame.
   const py::ssize_t predators = predator_paths.is_none() ? 0 : py::reinterpret_borrow<py::array>(predator_paths).shape(0);

@@ -65,9 +65,15 @@ def test_step_rejects_bad_dt(school, dt):
 def test_advance_rejects_bad_arguments(school):
     with pytest.raises(ValueError, match="frames must be at least 0"):
         school.advance(-1, 24)
-    for fps in (0.0, -24.0, math.nan, 1e6):
-        with pytest.raises(ValueError, match="fps must be in"):
+    # 0.01 fps: a frame of 100 s, more than one step takes (60 s); it used to fail only in
+    # step(), with a message about dt.
+    for fps in (0.0, -24.0, math.nan, 1e6, 0.01, 1.0 / 60.5):
+        with pytest.raises(ValueError, match=r"^fps must be in \[1/60, 1000\]"):
             school.advance(1, fps)
+        with pytest.raises(ValueError, match=r"^fps must be in \[1/60, 1000\]"):
+            shoal.simulate(school.params, 1, fps=fps)
+    school.advance(1, 1.0 / 60.0)  # one step of 60 s: the longest frame
+    shoal.simulate(school.params.replace(count=2), 1, fps=1000.0)
     with pytest.raises(TypeError):
         school.advance("ten", 24)
 
@@ -135,9 +141,9 @@ def test_numbers_too_big_for_a_double_are_value_errors_naming_the_argument(schoo
     huge = 10**400  # float(huge) overflows: infinity, outside every range
     with pytest.raises(ValueError, match=r"^dt must be in \(0, 60\] s, got inf$"):
         school.step(huge)
-    with pytest.raises(ValueError, match=r"^fps must be in \(0, 1000\], got inf$"):
+    with pytest.raises(ValueError, match=r"^fps must be in \[1/60, 1000\] \(a frame is one step, of at most 60 s\), got inf$"):
         school.advance(1, huge)
-    with pytest.raises(ValueError, match=r"^fps must be in \(0, 1000\], got -inf$"):
+    with pytest.raises(ValueError, match=r"^fps must be in \[1/60, 1000\] \(a frame is one step, of at most 60 s\), got -inf$"):
         shoal.simulate(shoal.SchoolParams(count=3), 2, fps=-huge)
     with pytest.raises(ValueError, match=r"^warmup must be in \[0, 3600\] s, got inf$"):
         shoal.simulate(shoal.SchoolParams(count=3), 2, warmup=huge)

@@ -131,11 +131,11 @@ def test_messages_write_the_range_and_the_value_as_python_does(row):
                                          (-12.0, "-12")])
 def test_step_and_frame_rate_messages_write_numbers_shortest(value, text):
     school = shoal.School(shoal.SchoolParams(count=3))
-    with pytest.raises(ValueError, match=rf"^fps must be in \(0, 1000\], got {re.escape(text)}$"):
+    with pytest.raises(ValueError, match=rf"^fps must be in \[1/60, 1000\] \(a frame is one step, of at most 60 s\), got {re.escape(text)}$"):
         school.advance(1, value)
     with pytest.raises(ValueError, match=rf"^dt must be in \(0, 60\] s, got {re.escape(text)}$"):
         school.step(value)
-    with pytest.raises(ValueError, match=rf"^fps must be in \(0, 1000\], got {re.escape(text)}$"):
+    with pytest.raises(ValueError, match=rf"^fps must be in \[1/60, 1000\] \(a frame is one step, of at most 60 s\), got {re.escape(text)}$"):
         shoal.simulate(shoal.SchoolParams(count=3), 2, fps=value)
 
 
