@@ -1,5 +1,7 @@
 #include "coefficients.h"
 
+#include "motion_block.h"  // kFastStartTurnRate
+
 #include <algorithm>
 #include <cmath>
 
@@ -47,6 +49,10 @@ Coefficients make_coefficients(const SchoolParams& p) {
   c.burst_speed = float(p.burst_speed);
   c.flee_rate = float(p.flee_rate);
   c.escape_acceleration = float(p.escape_acceleration);
+  c.startle_distance = float(p.startle_distance);
+  // At most one over the longest substep: a fish turning toward its escape heading at this
+  // rate times the angle left turns no further than that angle in a substep.
+  c.fast_turn_rate = std::min(kFastStartTurnRate, float(1.0 / p.max_substep));
   c.min_approach = float(p.min_approach);
   c.threat_compaction = float(p.threat_compaction);
   c.threat_cohesion = float(p.threat_cohesion);

@@ -44,6 +44,8 @@ struct Coefficients {
   float burst_speed;          // L/s
   float flee_rate;            // 1/s
   float escape_acceleration;  // L/s^2
+  float startle_distance;     // L
+  float fast_turn_rate;       // 1/s, how hard a fish in a fast start turns (kFastStartTurnRate, motion_block.h)
   float min_approach;         // L
   float threat_compaction;    // fraction of the optimal distance given up under full threat
   float threat_cohesion;      // extra gain of attraction, centring and anchoring under full threat

@@ -22,6 +22,7 @@ struct Kinematics {
   float phase = 0.0f;                // rad in [0, 2 pi), tail-beat phase
   float yaw_rate = 0.0f;             // rad/s, smoothed, positive turning left
   float turning_round = 0.0f;        // +1 or -1 while the fish turns round to that side, else 0
+  float fast_start = 0.0f;           // s left of its fast start (a C-start, motion_block.h), else 0
 };
 
 /// What does not change during a fish's life.

@@ -16,6 +16,17 @@ constexpr float kTwoPi = 6.283185307179586f;
 /// turn on the spot, but no faster than the turn-radius limit allows at this speed.
 constexpr float kTurningSpeedFloor = 0.05f;
 
+/// A fast start, the C-start escape (Eaton et al. 1977; Domenici & Blake 1997): set off, all or
+/// none, when a predator's surface comes within startle_distance (surroundings.h, flee), it
+/// lasts this long. In it the body bends into a C and turns away within about 20 ms (stage 1),
+/// then strokes off (stage 2): 0.5 - 1.5 L in the first 100 ms.
+constexpr float kFastStartTime = 0.1f;  // s
+/// How fast a fish in a fast start may turn, instead of max_turn_rate and the routine turn
+/// radius, and how hard it turns toward its escape heading (rad/s per radian left to turn):
+/// stage 1 turns at thousands of degrees a second (Domenici & Blake 1997); 100 rad/s (5,700
+/// degrees a second) turns a fish through 115 degrees in 20 ms.
+constexpr float kFastStartTurnRate = 100.0f;  // rad/s
+
 /// A block of fish that one substep advances together, struct of arrays, a fish to a lane, for
 /// the kernels of simd_path.h, which run eight lanes at a time: what each fish senses, the
 /// steering it asks for and is allocated (Kernels::steer, Kernels::allocate,
@@ -31,6 +42,7 @@ struct MotionBlock {
   alignas(32) float phase[kLanes];        // rad
   alignas(32) float yaw_rate[kLanes];     // rad/s
   alignas(32) float turning_round[kLanes];
+  alignas(32) float fast_start[kLanes];  // s left of the fish's fast start, 0 if none
   alignas(32) float length[kLanes];           // m
   alignas(32) float swimming_number[kLanes];  // Sw
   // What the fish senses of its neighbours (NeighbourSums, neighbour_kernel.h).

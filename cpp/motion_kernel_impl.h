@@ -97,8 +97,12 @@ inline void integrate_pack(MotionBlock& b, int at, float dt_s, float smoothing_s
   const F8 nz = lat_z + drift * (noise_left * left_z + noise_up * up_z);
   const F8 normal_magnitude = sqrt(dot3(nx, ny, nz, nx, ny, nz));
   // The turn rate is capped twice: by the muscles (max_turn_rate), and by the tightest
-  // routine turn radius R, omega <= U / R.
-  const F8 max_rate = min(splat(c.max_turn_rate), turning_speed / (splat(c.min_turn_radius) * l));
+  // routine turn radius R, omega <= U / R; in a fast start by kFastStartTurnRate alone (a
+  // C-start turns the body nearly on the spot, no routine turn).
+  const F8 fast_start = load(b.fast_start + at);
+  const M8 starting = fast_start > zero;
+  const F8 routine_rate = min(splat(c.max_turn_rate), turning_speed / (splat(c.min_turn_radius) * l));
+  const F8 max_rate = select(starting, splat(kFastStartTurnRate), routine_rate);
   const F8 turn = min(normal_magnitude / turning_speed, max_rate) * dt;
   const M8 turns = (normal_magnitude > zero) & (turn > zero);
   F8 sin_turn, cos_turn;
@@ -157,6 +161,7 @@ inline void integrate_pack(MotionBlock& b, int at, float dt_s, float smoothing_s
   store(b.heading[2] + at, tz);
   store(b.speed + at, speed);
   store(b.turning_round + at, round);
+  store(b.fast_start + at, max(fast_start - dt, zero));
 }
 
 void integrate_impl(MotionBlock* block, int count, float dt, float smoothing, const Coefficients& c) {

@@ -134,8 +134,10 @@ enum class BoundaryShape : int { kNone = 0, kBox = 1, kSphere = 2 };
   X(burst_speed, REAL, 8.0, 0.1, 25.0, "L/s",                                                    \
     "speed a startled fish heads for (Videler & Wardle: about 10 L/s)")                          \
   X(flee_rate, REAL, 8.0, 0.0, 100.0, "1/s", "how hard a fish turns toward its escape heading")  \
-  X(escape_acceleration, REAL, 150.0, 0.0, 2000.0, "L/s^2",                                      \
+  X(escape_acceleration, REAL, 250.0, 0.0, 2000.0, "L/s^2",                                      \
     "fast start: the acceleration a startled fish reaches burst speed with (0: no fast start)")   \
+  X(startle_distance, REAL, 1.5, 0.0, 100.0, "L",                                                \
+    "a predator's surface this close sets off a fish's C-start, all or none (0: none)")          \
   X(min_approach, REAL, 1.0, 0.0, 100.0, "L",                                                    \
     "no fish comes closer than this to a predator's surface")                                    \
   X(threat_compaction, REAL, 0.0, 0.0, 0.8, "fraction",                                        \

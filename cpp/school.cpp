@@ -120,9 +120,9 @@ void School::steer_block(MotionBlock* block, int count, const int* fish, const S
       const GoalWay way = seeking ? goal_way(view, around) : GoalWay{};
       glm::vec3 push(0.0f), away(0.0f), toward(0.0f);
       if (meshes) push = mesh_push(view, around, c_, way.routed ? way.way : glm::vec3(0.0f));
-      float threat = 0.0f;
-      if (predators) away = flee(view, around, c_, &threat);
-      block->escape_budget[lane] = threat * c_.escape_acceleration;
+      float weight = 0.0f;
+      if (predators) away = flee(view, around, c_, &block->fast_start[lane], &weight);
+      block->escape_budget[lane] = weight * c_.escape_acceleration;
       if (seeking) toward = seek_goal(view, way.way, c_);
       float(*request)[3][MotionBlock::kLanes] = block->request;  // flee and goal: zero from the kernel
       for (int a = 0; a < 3; ++a) {

@@ -106,18 +106,42 @@ glm::vec3 mesh_push(const FishView& fish, const Surroundings& s, const Coefficie
   return push;
 }
 
-glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& c, float* most_threat) {
+namespace {
+
+// Whether a predator's surface is within `reach` (m) of the point.
+bool predator_within(const glm::vec3& position, float reach, const Surroundings& s) {
+  for (const Predator& p : s.predators) {
+    if (glm::length(position - p.position) - p.radius < reach) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& c, float* fast_start, float* weight) {
   glm::vec3 total(0.0f);
-  *most_threat = 0.0f;
+  *weight = 0.0f;
   const float reaction = c.predator_reaction_distance * fish.length;
+  const float startle = c.startle_distance * fish.length;
+  // The C-start is all or none (Eaton et al. 1977): the Mauthner cells fire, or they do not.
+  // A fish fires when a predator comes within startle_distance, and fires again only once its
+  // fast start is over.
+  if (*fast_start <= 0.0f && c.escape_acceleration > 0.0f && predator_within(fish.position, startle, s)) {
+    *fast_start = kFastStartTime;
+  }
+  const bool starting = *fast_start > 0.0f;
+  const float turn_rate = starting ? std::max(c.flee_rate, c.fast_turn_rate) : c.flee_rate;  // 1/s
+  const float reach = starting ? std::max(reaction, startle) : reaction;
   for (const Predator& p : s.predators) {
     const glm::vec3 away = fish.position - p.position;
     const float distance = glm::length(away);
     // Threat grows linearly from 0 at the reaction distance (from the predator's surface) to
-    // 1 at its surface.
+    // 1 at its surface; a fish in its fast start responds to every predator within reach as if
+    // at its surface.
     const float threat = std::clamp(1.0f - (distance - p.radius) / reaction, 0.0f, 1.0f);
-    if (threat <= 0.0f || distance <= 0.0f) continue;
-    *most_threat = std::max(*most_threat, threat);
+    const float w = starting && distance - p.radius < reach ? 1.0f : threat;
+    if (w <= 0.0f || distance <= 0.0f) continue;
+    *weight = std::max(*weight, w);
     // Escape heading. Away from the predator; a fish ahead of the predator's path flees mostly
     // sideways, out of the path (the fountain effect, Hall et al. 1986): the part of `away`
     // along the predator's motion is weighted down to a third, so the school splits ahead of
@@ -139,33 +163,31 @@ glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& 
     // speed within about 0.1 s, at 40 - 250 m/s^2, hundreds of body lengths a second squared),
     // escape_acceleration at cruise speed, falling linearly to nothing at burst speed, so
     // that speed relaxes to burst speed on the time scale (U_burst - U_cruise) / a_escape
-    // (0.04 s by default). A C-start turns the body first and strokes after (Domenici & Blake:
+    // (0.024 s by default). A C-start turns the body first and strokes after (Domenici & Blake:
     // stage 1, the turn, then stage 2, the push): the fast start is weighted by how far the
     // fish already heads along its escape, cos of the angle between them, none while it still
     // faces the threat side. All the fish near a predator that strikes dart off at once, each
     // away from it: the flash expansion (Pitcher & Parrish 1993). The turn toward the escape
-    // heading is at flee_rate, as the head-axis term turns toward the best heading.
-    const glm::vec3 turn = (c.flee_rate * std::max(fish.speed, fish.cruise_speed)) * (escape - fish.heading);
-    float fast_start = 0.0f;  // L/s^2
+    // heading is at flee_rate, as the head-axis term turns toward the best heading; in a fast
+    // start at c.fast_turn_rate (kFastStartTurnRate), which the locomotion lets it
+    // (motion_kernel_impl.h).
+    const glm::vec3 turn = (turn_rate * std::max(fish.speed, fish.cruise_speed)) * (escape - fish.heading);
+    float stroke = 0.0f;  // L/s^2, the fast start's
     if (c.burst_speed > c.cruise_speed) {
       const float shortfall = std::max(0.0f, c.burst_speed * fish.length - fish.speed) /
                               ((c.burst_speed - c.cruise_speed) * fish.length);
       const float facing = std::max(0.0f, glm::dot(fish.heading, escape));
-      fast_start = c.escape_acceleration * std::min(shortfall, 1.0f) * facing;
+      stroke = c.escape_acceleration * std::min(shortfall, 1.0f) * facing;
     }
-    const glm::vec3 startle =
-        (c.drag * (c.burst_speed - c.cruise_speed) * fish.length + fast_start * fish.length) * fish.heading;
-    total += threat * (turn + startle);
+    const glm::vec3 push =
+        (c.drag * (c.burst_speed - c.cruise_speed) * fish.length + stroke * fish.length) * fish.heading;
+    total += w * (turn + push);
   }
   return total;
 }
 
 bool senses_predator(const glm::vec3& position, float length, const Surroundings& s, const Coefficients& c) {
-  const float reaction = c.predator_reaction_distance * length;
-  for (const Predator& p : s.predators) {
-    if (glm::length(position - p.position) - p.radius < reaction) return true;
-  }
-  return false;
+  return predator_within(position, c.predator_reaction_distance * length, s);
 }
 
 float next_threat(float threat, bool sensed, float dt, const Coefficients& c) {

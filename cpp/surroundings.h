@@ -58,10 +58,14 @@ glm::vec3 mesh_push(const FishView& fish, const Surroundings& s, const Coefficie
                     const glm::vec3& route = glm::vec3(0.0f));
 
 /// Escape from predators (m/s^2): startle toward burst speed and turn away, splitting ahead of
-/// the predator's path (the fountain effect). The fish's threat, 0 - 1 (1 at the predator's
-/// surface, 0 from predator_reaction_distance out; the greatest over the predators), goes to
-/// `*threat`: the fast start's acceleration budget grows with it (escape_acceleration).
-glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& c, float* threat);
+/// the predator's path (the fountain effect), as hard as the fish's threat, 0 - 1 (1 at the
+/// predator's surface, 0 from predator_reaction_distance out); in a fast start (a C-start,
+/// kFastStartTime) as hard as at the surface. `*fast_start` (s left of the fish's fast start)
+/// is set to kFastStartTime when a predator's surface comes within startle_distance of a fish
+/// not in one (and escape_acceleration is not 0). The response's weight, the greatest over the
+/// predators, goes to `*weight`: the fast start's acceleration budget grows with it
+/// (escape_acceleration).
+glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& c, float* fast_start, float* weight);
 
 /// The way toward the goal for one fish: `way` unit, or zero (no pull); `routed` if it comes
 /// from the navigation field.

@@ -82,7 +82,9 @@ PROBE = textwrap.dedent(r"""
             v, t = meshes.box((-3.0, -2.0, -2.0), (3.0, 2.0, 2.0))
             s.set_container(shoal.Obstacles(v, t))
         if name in ("predator", "everything"):
-            s.set_predators(np.array([[-3.0, 0, 0]], np.float32), np.array([[3.0, 0, 0]], np.float32),
+            # At 6 m/s, 3 m behind the school when the loop starts: its scatter is sensed from
+            # the grid for some 50 of the 200 substeps.
+            s.set_predators(np.array([[-9.0, 0, 0]], np.float32), np.array([[6.0, 0, 0]], np.float32),
                             np.array([0.1], np.float32))
         return s
 

@@ -258,13 +258,13 @@ def test_fleeing_fish_head_away_from_the_threat(attack):
     # The escape is the response, its first second; a fish that has got away keeps its
     # distance at the edge of its reaction range, drifting in and out of it with its school
     # (the vacuole round a predator, Pitcher & Wyche 1983), and that drift is no escape.
-    # Measured: in the first second 100 % of the fish within 3 L of the surface (threat 0.25
-    # or more) head 90 - 180 degrees away, median 167; over the whole exposure 90 % (99.7 %
-    # without the fast start, whose fish get less far away).
+    # Measured: in the first second 95 % of the fish within 3 L of the surface (threat 0.25
+    # or more) head 90 - 180 degrees away, median 168 (128 fish-frames: the C-starts take the
+    # fish within 1.5 L out of those 3 L within a few frames); over the whole exposure 84 %.
     threat = 1 - surface / (params.predator_reaction_distance * traj.body_lengths)
     escaping = reacted & (exposed < FPS) & (threat >= 0.25)
-    assert escaping.sum() > 300
-    assert np.mean(bearing[escaping] >= 90) > 0.97
+    assert escaping.sum() > 100
+    assert np.mean(bearing[escaping] >= 90) > 0.9
     assert 120 < np.median(bearing[escaping]) < 180
     assert np.mean(bearing[reacted & (threat >= 0.25)] >= 90) > 0.8
     speeds = np.linalg.norm(v, axis=2) / traj.body_lengths
@@ -310,10 +310,10 @@ def test_flash_expansion_when_a_predator_strikes_into_the_school(seed):
     # round the attack expands in a fraction of a second; Domenici & Blake 1997: a fast start
     # reaches burst speed within about 0.1 s. The fish within 3 L of the strike point half a
     # second before it: their radius of gyration half a second after the strike against just
-    # before it, and their speeds in between. Measured over seeds 0 - 7: the group (103 - 135
-    # fish) grows 1.50 - 1.59 times (1.01 - 1.04 without the predator; 1.30 - 1.34 without the
-    # fast start, escape_acceleration 0), its 90th-percentile speed is 6.7 - 6.9 L/s (2.2 - 2.3;
-    # 3.3 - 3.5), and the school is polarized again (P 0.87 or more) from 3 s after.
+    # before it, and their speeds in between. Measured over seeds 0 - 7: the group (104 - 129
+    # fish) grows 1.80 - 1.95 times (1.01 - 1.04 without the predator; 1.30 - 1.34 without the
+    # fast start, escape_acceleration 0), its 90th-percentile speed is 7.2 - 7.5 L/s (2.2 - 2.3;
+    # 3.3 - 3.5), and the school is polarized again (P 0.71 or more) from 3 s after.
     params, calm, attacked, point, at = strike(seed)
     length = params.body_length
     burst = {}
@@ -328,6 +328,77 @@ def test_flash_expansion_when_a_predator_strikes_into_the_school(seed):
     assert burst["attacked"][0] > 1.4, burst  # the flash expansion
     assert burst["attacked"][1] > 0.75 * params.burst_speed, burst  # at burst speed
     assert shoal.metrics.polarization(attacked.velocities)[at + 3 * FPS:].min() > 0.65  # re-formed
+
+
+def c_starts(params, within=1.5, fps=200):
+    """A predator (radius 0.5 L) striking at 12 L/s across a cruising school through its
+    centroid, seen at 200 fps. For each fish that comes within `within` L (the default
+    startle_distance) of the predator's surface, from the first frame it does (t0): the latency (until it is 10 % faster
+    than at t0, or turned 10 degrees), the distance it covers in the next 100 ms (L), how far it
+    has turned 20 ms on (degrees), and its escape bearing (its move over 200 ms against the
+    direction to the predator at t0: 180 straight away)."""
+    length, frames, at = params.body_length, 3 * fps, fps
+    calm = shoal.simulate(params, frames, fps=fps, warmup=3.0)
+    point = calm.positions[at].mean(axis=0).astype(np.float64)
+    heading = calm.velocities[at].mean(axis=0).astype(np.float64)
+    across = np.cross(heading / np.linalg.norm(heading), [0.0, 0.0, 1.0])
+    across /= np.linalg.norm(across)
+    path = (point + (12 * length * (np.arange(frames) - at) / fps)[:, None] * across).astype(np.float32)
+    traj = shoal.simulate(params, frames, fps=fps, warmup=3.0, predators=[shoal.Predator(path, radius=0.5 * length)])
+    L = traj.body_lengths.astype(np.float64)
+    x, v = traj.positions.astype(np.float64), traj.velocities.astype(np.float64)
+    speed = np.linalg.norm(v, axis=-1)
+    unit = v / speed[..., None]
+    near = (np.linalg.norm(x - path[:, None, :], axis=-1) - 0.5 * length) / L < within
+    n100, n200 = fps // 10, fps // 5
+    out = {"latency": [], "d100": [], "turn20": [], "bearing": []}
+    for i in range(traj.count):
+        hits = np.flatnonzero(near[1:, i])
+        if len(hits) == 0 or hits[0] + 1 + n200 >= frames:
+            continue
+        t0 = hits[0] + 1
+        turned = np.degrees(np.arccos(np.clip(unit[t0:t0 + n200, i] @ unit[t0, i], -1, 1)))
+        reacted = np.flatnonzero((speed[t0:t0 + n200, i] > 1.1 * speed[t0, i]) | (turned > 10))
+        out["latency"].append(1000 * reacted[0] / fps if len(reacted) else np.inf)
+        out["d100"].append(np.linalg.norm(x[t0 + n100, i] - x[t0, i]) / L[i])
+        out["turn20"].append(turned[fps // 50])
+        move, threat = x[t0 + n200, i] - x[t0, i], path[t0] - x[t0, i]
+        out["bearing"].append(np.degrees(np.arccos(move @ threat / np.linalg.norm(move) / np.linalg.norm(threat))))
+    calm_d100 = np.median(np.linalg.norm(calm.positions[n100:] - calm.positions[:-n100], axis=-1) / calm.body_lengths)
+    return {k: np.array(a) for k, a in out.items()}, calm_d100
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_startled_fish_c_start_as_eaton_measured(seed):
+    # Eaton et al. 1977: a C-start begins 5 - 10 ms after the stimulus, bends the body into a C
+    # within about 20 ms and covers 0.5 - 1.5 L in 100 ms; Domenici & Blake 1993: escapes head
+    # away, clustered near 130 and 180 degrees. Measured (seeds 0 - 3, 40 - 52 fish each): latency
+    # 5 ms at the median (one 5 ms frame), 0.53 - 0.55 L in 100 ms at the median (10th - 90th
+    # percentile 0.38 - 0.77; a cruising fish 0.20 L), turned 49 - 74 degrees 20 ms on, bearings
+    # 120 - 180 degrees, median 134 - 137.
+    out, calm_d100 = c_starts(shoal.SchoolParams(count=150, seed=seed))
+    assert len(out["d100"]) >= 30
+    assert np.median(out["latency"]) <= 10.0, out["latency"]
+    assert 0.5 <= np.median(out["d100"]) <= 1.5 and np.percentile(out["d100"], 90) <= 1.5, out["d100"]
+    assert np.median(out["d100"]) > 2 * calm_d100  # a burst, not a cruise
+    assert np.median(out["turn20"]) >= 30, out["turn20"]  # stage 1: the turn comes first, and fast
+    assert np.all(out["bearing"] >= 90) and 120 <= np.median(out["bearing"]) <= 180, out["bearing"]
+
+
+def test_no_c_start_without_startle_distance_or_fast_start():
+    # startle_distance 0, or escape_acceleration 0 (no fast start), leaves only the graded flight:
+    # the fish that come as close turn no faster than routine turns allow (max_turn_rate,
+    # 10 rad/s: 11.5 degrees in 20 ms), react later, and not all of them get away: the C-start
+    # is all or none. Measured (seed 0): latency 30 and 45 ms at the median against 5, turned at
+    # most 11.3 and 11.4 degrees in 20 ms against a median 52, and the 10th percentile of the
+    # distance in 100 ms 0.06 and 0.11 L against 0.38 L.
+    startled, _ = c_starts(shoal.SchoolParams(count=150, seed=0))
+    for off in (dict(startle_distance=0.0), dict(escape_acceleration=0.0)):
+        params = shoal.SchoolParams(count=150, seed=0, **off)
+        out, _ = c_starts(params)
+        assert np.all(out["turn20"] <= np.degrees(params.max_turn_rate * 0.02) * 1.01), (off, out["turn20"])
+        assert np.median(out["latency"]) >= 2 * np.median(startled["latency"]), (off, out["latency"])
+        assert np.percentile(out["d100"], 10) < 0.5 * np.percentile(startled["d100"], 10), (off, out["d100"])
 
 
 def test_predator_bad_input():
@@ -439,7 +510,7 @@ def test_fish_turns_round_from_a_threat_dead_ahead():
         school.step(1 / 24)
         sides.append(school.turning_round[0])
     heading = school.velocities[0] / np.linalg.norm(school.velocities[0])
-    assert heading[0] < -0.5  # turned round, within a second and a half
+    assert heading[0] < -0.4  # turned round, within a second and a half (to 118 degrees)
     assert abs(heading[2]) < 0.2  # by yawing, not by looping over
     assert np.linalg.norm(school.velocities[0]) / L > 1.2 * params.cruise_speed  # startled
     assert 1.0 in sides and set(sides) <= {0.0, 1.0}  # one side, kept (dead astern: left)

@@ -10,7 +10,7 @@ from . import bake, metrics, properties
 MAIN_PARAMS = ("count", "seed", "body_length", "body_length_spread", "swimming_number")
 OBSTACLE_PARAMS = ("obstacle_lookahead",)
 GOAL_PARAMS = ("goal_strength", "goal_lookahead", "goal_radius", "nav_cell_size")
-PREDATOR_PARAMS = ("predator_reaction_distance", "min_approach", "burst_speed", "flee_rate", "escape_acceleration")
+PREDATOR_PARAMS = ("predator_reaction_distance", "min_approach", "burst_speed", "flee_rate", "escape_acceleration", "startle_distance")
 SURROUNDINGS_PARAMS = OBSTACLE_PARAMS + GOAL_PARAMS + PREDATOR_PARAMS
 
 
