@@ -279,6 +279,8 @@ void School::require_within_range(const glm::dvec3& centre) const {
                            "simulate it nearer the origin (MAX_COORDINATE), or for less time");
 }
 
+int School::threads() const { return pool_->size(); }
+
 void School::step(double dt_s) {
   if (!(dt_s > 0.0 && dt_s <= kMaxStep)) {
     throw std::invalid_argument("dt must be in (0, " + number_text(kMaxStep) + "] s, got " + number_text(dt_s));

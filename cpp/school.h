@@ -47,6 +47,8 @@ class School {
   void advance(int frames, double fps);
 
   int count() const { return static_cast<int>(state_.size()); }
+  /// Threads it steps on.
+  int threads() const;
   double time() const { return time_s_; }
   std::uint64_t substeps_taken() const { return substep_; }
   const SchoolParams& params() const { return params_; }

@@ -1,5 +1,6 @@
 #include "thread_pool.h"
 
+#include <algorithm>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -9,6 +10,9 @@
 #endif
 #if defined(__unix__) || defined(__APPLE__)
 #include <pthread.h>
+#endif
+#if defined(__linux__)
+#include <sched.h>
 #endif
 
 namespace shoal {
@@ -38,13 +42,22 @@ unsigned watch_forks() {
 }
 }  // namespace
 
+int usable_cpus() {
+#if defined(__linux__)
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+#endif
+  const int hardware = static_cast<int>(std::thread::hardware_concurrency());
+  return hardware > 0 ? hardware : 1;
+}
+
 ThreadPool::ThreadPool(int threads) : forks_at_start_(watch_forks()) {
   if (threads > kMaxThreads) {
     throw std::invalid_argument("threads must be at most " + std::to_string(kMaxThreads) +
-                                " (0 or less: one per hardware thread), got " + std::to_string(threads));
+                                " (0 or less: one per CPU the process may use), got " + std::to_string(threads));
   }
-  if (threads <= 0) threads = static_cast<int>(std::thread::hardware_concurrency());
-  if (threads <= 0) threads = 1;
+  if (threads <= 0) threads = std::min(usable_cpus(), kMaxThreads);
   shares_ = std::vector<Share>(threads);
   for (int w = 1; w < threads; ++w) workers_.emplace_back([this, w] { worker_loop(w); });
 }

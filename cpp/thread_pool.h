@@ -57,9 +57,16 @@ class RangeBody {
 /// only share them, and a mistyped count (threads=10**6) would start that many.
 constexpr int kMaxThreads = 1024;
 
+/// The CPUs this process may run on: its affinity mask on Linux (taskset, a farm's cpuset),
+/// else std::thread::hardware_concurrency, at least 1.
+/// std::thread::hardware_concurrency alone counts the machine's, so a job pinned to 2 of a
+/// node's 64 CPUs would start 64 threads over them.
+int usable_cpus();
+
 class ThreadPool {
  public:
-  /// threads <= 0: one per hardware thread. Throws std::invalid_argument past kMaxThreads.
+  /// threads <= 0: one per usable CPU (usable_cpus), at most kMaxThreads. Throws
+  /// std::invalid_argument past kMaxThreads.
   explicit ThreadPool(int threads);
   ~ThreadPool();
   ThreadPool(const ThreadPool&) = delete;

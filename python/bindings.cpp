@@ -123,14 +123,14 @@ int whole_argument(const char* name, const py::handle& value, long long lo, long
                         std::to_string(hi) + ", got " + whole_text(value));
 }
 
-// Threads: at most kMaxThreads; any number at or below 0, however far, means every core.
+// Threads: at most kMaxThreads; any number at or below 0, however far, means one per usable CPU.
 int threads_argument(const py::handle& value) {
   int overflow = 0;
   const long long v = whole_value("threads", value, &overflow);
   if (overflow < 0 || (overflow == 0 && v <= 0)) return 0;
   if (overflow == 0 && v <= shoal::kMaxThreads) return int(v);
   throw py::value_error("threads must be at most " + std::to_string(shoal::kMaxThreads) +
-                        " (0 or less: one per hardware thread), got " + whole_text(value));
+                        " (0 or less: one per CPU the process may use), got " + whole_text(value));
 }
 
 // A real number as a double: an int too big for one is +-infinity, which the range checks
@@ -608,8 +608,8 @@ void bind_school(py::module_& m) {
           py::arg("params"), py::arg("threads") = 0, py::arg("obstacles") = py::none(), py::arg("container") = py::none(),
           "Spawns the school: every fish, its whole body, outside the obstacles and inside the container and "
           "the box or sphere of the params; ValueError, saying how many fish there is room for, if the school "
-          "does not fit. threads <= 0 uses every hardware "
-          "thread, at most 1024; results do not depend on it. When several schools or processes step at once, give each a "
+          "does not fit. threads <= 0 uses one per CPU the process may run on (its affinity: taskset, a "
+          "cpuset), at most 1024; results do not depend on it; School.threads says how many. When several schools or processes step at once, give each a "
           "share of the cores. Use a school from one Python thread at a "
           "time: stepping releases the GIL, and a second thread reading or changing the same school "
           "meanwhile is not guarded against.");
@@ -640,6 +640,7 @@ void bind_school(py::module_& m) {
           },
           py::arg("frames"), py::arg("fps") = 24.0, "Advances by `frames` frames at `fps` frames a second.");
   cls.def_property_readonly("count", &School::count);
+  cls.def_property_readonly("threads", &School::threads, "threads the school steps on (threads <= 0 at creation: one per CPU the process may run on)");
   cls.def_property_readonly("time", &School::time, "simulated time [s]");
   cls.def_property_readonly("substeps", &School::substeps_taken, "substeps taken so far");
   cls.def_property_readonly("neighbour_list_rebuilds", &School::neighbour_list_rebuilds,

@@ -4,6 +4,8 @@ the same bit for bit whatever the thread count."""
 import hashlib
 import os
 import signal
+import subprocess
+import sys
 import time
 import warnings
 
@@ -144,6 +146,19 @@ def digest(traj):
     for name in ["positions", "velocities", "orientations", "bone_angles", "tail_beat_frequency", "phases"]:
         h.update(getattr(traj, name).tobytes())
     return h.hexdigest()
+
+
+@pytest.mark.skipif(not hasattr(os, "sched_setaffinity"), reason="needs Linux's CPU affinity")
+def test_default_threads_are_the_cpus_the_process_may_use():
+    # threads=0 is one per CPU in the process's affinity mask (taskset, a farm's cpuset), not
+    # one per CPU of the machine: a job pinned to one CPU of a node steps on one thread.
+    child = ("import os, shoal; os.sched_setaffinity(0, {min(os.sched_getaffinity(0))}); "
+             "print(shoal.School(shoal.SchoolParams(count=3), threads=0).threads, "
+             "shoal.School(shoal.SchoolParams(count=3), threads=3).threads)")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([os.path.dirname(os.path.dirname(shoal.__file__))] + sys.path))
+    out = subprocess.run([sys.executable, "-c", child], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["1", "3"]
+    assert shoal.School(shoal.SchoolParams(count=3)).threads == len(os.sched_getaffinity(0))
 
 
 def test_deterministic_across_runs_and_thread_counts():

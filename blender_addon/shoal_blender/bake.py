@@ -181,9 +181,14 @@ def available_memory():
 
 def render_threads(scene):
     """The threads Blender renders ``scene`` with: ``blender -t N`` (or ``--threads N``) if
-    given, else Render Properties > Performance > Threads when Fixed, else every core. A farm
-    that gives a job a share of a node's cores passes that share with ``-t``."""
-    return max(1, min(int(scene.render.threads), MAX_THREADS))
+    given, else Render Properties > Performance > Threads when Fixed, else every core. Unless
+    Fixed, no more than the CPUs the process may run on (its affinity: ``taskset``, a farm's
+    cpuset), which Blender's own count of the cores may not heed. A farm that gives a job a
+    share of a node's cores passes that share with ``-t`` or pins the job to it."""
+    threads = int(scene.render.threads)
+    if scene.render.threads_mode != 'FIXED' and hasattr(os, "sched_getaffinity"):
+        threads = min(threads, len(os.sched_getaffinity(0)))
+    return max(1, min(threads, MAX_THREADS))
 
 
 def spawn_center(context, request, around):

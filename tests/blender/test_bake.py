@@ -1,6 +1,7 @@
 """What a bake makes (objects, bones, Actions, keys, bodies), that it survives save and reopen,
 that baking again replaces it, and that clearing leaves nothing behind."""
 
+import os
 
 import bpy
 import numpy as np
@@ -290,6 +291,16 @@ def test_threads_are_blender_s_unless_given_and_change_no_key(core, scene, monke
         with pytest.raises(RuntimeError, match=r"threads must be in \[0, 1024\]"):
             bake(body='NONE', threads=bad)
     assert helpers.snapshot() == before and len(used) == 2
+    # Unless Fixed, no more than the CPUs the process may run on (taskset, a cpuset).
+    if hasattr(os, "sched_getaffinity"):
+        scene.render.threads_mode = 'AUTO'
+        cpus = os.sched_getaffinity(0)
+        try:
+            os.sched_setaffinity(0, {min(cpus)})
+            bake(body='NONE')
+        finally:
+            os.sched_setaffinity(0, cpus)
+        assert used[-1] == 1
 
 
 def test_one_of_several_schools_bakes_again_from_its_own_record(core, scene):
