@@ -108,7 +108,8 @@ enum class BoundaryShape : int { kNone = 0, kBox = 1, kSphere = 2 };
     "visual field; the rest is a blind sector behind (the lateral line still senses it)")        \
   X(max_acceleration, REAL, 30.0, 0.1, 1000.0, "L/s^2",                                          \
     "Reynolds' acceleration budget shared by the prioritised steering requests")                 \
-  X(min_turn_radius, REAL, 0.1, 0.01, 10.0, "L", "tightest routine turn (Webb: 0.1 - 0.2 L)")     \
+  X(min_turn_radius, REAL, 0.1, 0.01, 10.0, "L",                                                \
+    "tightest routine turn (Webb 1983: 0.11 L in bass, 0.18 L in trout)")                       \
   X(max_turn_rate, REAL, 10.0, 0.1, 100.0, "rad/s", "fastest a fish yaws or pitches")             \
   X(max_pitch, REAL, 0.5, 0.0, 1.4, "rad", "steepest climb or dive")                              \
   X(max_bank, REAL, 0.3, 0.0, 1.0, "rad", "largest roll into a turn")                             \

@@ -49,7 +49,7 @@ class SchoolParams:
     perception_radius: float  # how far a fish notices its neighbours [L]
     field_of_view: float  # visual field; the rest is a blind sector behind (the lateral line still senses it) [deg]
     max_acceleration: float  # Reynolds' acceleration budget shared by the prioritised steering requests [L/s^2]
-    min_turn_radius: float  # tightest routine turn (Webb: 0.1 - 0.2 L) [L]
+    min_turn_radius: float  # tightest routine turn (Webb 1983: 0.11 L in bass, 0.18 L in trout) [L]
     max_turn_rate: float  # fastest a fish yaws or pitches [rad/s]
     max_pitch: float  # steepest climb or dive [rad]
     max_bank: float  # largest roll into a turn [rad]
