@@ -139,6 +139,8 @@ def validate(request):
 def _validate_name(name):
     if not isinstance(name, str) or not name.strip():
         raise ValueError("school_name must not be empty")
+    if name != name.strip():  # "Shoal " would be a second school beside "Shoal", unseen
+        raise ValueError("school_name must not start or end with a space, got %r" % name)
     size = len(name.encode("utf-8"))
     if size > MAX_NAME_BYTES:
         raise ValueError("school_name must be at most %d bytes in UTF-8 (%d ASCII characters), "

@@ -20,6 +20,8 @@ BAD = [
     (dict(warmup=-1.0), "warmup"),
     (dict(school_name=""), "school_name"),
     (dict(school_name="a" * 41), "school_name must be at most 40 bytes"),
+    (dict(school_name="Shoal "), "school_name must not start or end with a space"),
+    (dict(swimming_number=1.1), "the body wave must travel back faster than the fish swims"),
     # 20 characters, 60 bytes: Blender counts names in bytes, and cuts them there.
     (dict(school_name="\u9b5a" * 20), "school_name must be at most 40 bytes"),
     (dict(frame_start=-10, frame_end=5), "frame_start must be in [0, 1048574]"),
