@@ -49,4 +49,10 @@ std::string shortest(Real value) {
 std::string number_text(double value) { return shortest(value); }
 std::string number_text(float value) { return shortest(value); }
 
+std::string three_digits(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", value);
+  return number_text(std::strtod(text, nullptr));
+}
+
 }  // namespace shoal

@@ -14,5 +14,8 @@ std::string number_text(double value);
 /// The same for a float: the shortest decimal that reads back as the same float (0.1f is
 /// "0.1", not the double 0.10000000149011612).
 std::string number_text(float value);
+/// A derived figure to three significant digits, written as number_text writes it: 0.805, not
+/// 0.8049999999999999.
+std::string three_digits(double value);
 
 }  // namespace shoal

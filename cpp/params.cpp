@@ -1,8 +1,6 @@
 #include "params.h"
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 
 #include "number_text.h"
@@ -66,13 +64,6 @@ void require_container(const SchoolParams& p) {
 // is truncated at 3 sigma), is under the wavelength (in L). Where the beat is held at
 // max_tail_beat_frequency the stride grows with speed instead, U / f_max, so the fastest speed
 // is under f_max times the wavelength.
-// A derived figure for a message, to three significant digits: 0.805, not 0.8049999999999999.
-std::string three_digits(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.3g", v);
-  return number_text(std::strtod(text, nullptr));
-}
-
 void require_wave_outruns_fish(const SchoolParams& p) {
   const double stride = p.swimming_number * (1.0 + 3.0 * p.swimming_number_spread);  // L a beat
   if (!(stride < p.wavelength)) {

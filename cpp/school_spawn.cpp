@@ -7,8 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -43,11 +41,7 @@ double truncated_normal(std::uint64_t seed, std::uint64_t stream, std::uint64_t 
 }
 
 // A length for a message, to three significant digits (the spacing follows the mean length).
-std::string metres(double m) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.3g", m);
-  return number_text(std::strtod(text, nullptr)) + " m";
-}
+std::string metres(double m) { return three_digits(m) + " m"; }
 
 // Lattice steps for a ball of n sites, and two more.
 int ball_half(double n) { return int(std::ceil(std::cbrt(3.0 * n / (4.0 * kPi)))) + 2; }
