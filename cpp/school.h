@@ -32,7 +32,7 @@ void require_frame_rate(double fps);
 class School {
  public:
   /// Validates `params` (std::invalid_argument naming the parameter) and spawns the school.
-  /// threads <= 0: one per hardware thread. The trajectory does not depend on it.
+  /// threads <= 0: one per CPU the process may run on (usable_cpus). The trajectory does not depend on it.
   /// Fish spawn outside `obstacles` and inside `container` (either may be null) and the box or
   /// sphere of the parameters, each with its whole body; std::invalid_argument, saying how many
   /// fish there is room for, if the school does not fit.

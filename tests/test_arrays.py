@@ -108,7 +108,7 @@ def test_huge_whole_numbers_are_value_errors_naming_the_argument(school, big):
     for simulate in (shoal.simulate, shoal._core.simulate):
         with pytest.raises(ValueError, match=r"^frames must be at least 1 and at most 2147483647" + got):
             simulate(params, big)
-    with pytest.raises(ValueError, match=r"^threads must be at most 1024 \(0 or less: one per hardware thread\)" + got):
+    with pytest.raises(ValueError, match=r"^threads must be at most 1024 \(0 or less: one per CPU the process may use\)" + got):
         shoal.simulate(params, 2, threads=big)
     with pytest.raises(ValueError, match=r"^threads must be at most 1024"):
         shoal.School(params, threads=big)
