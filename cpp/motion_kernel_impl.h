@@ -131,12 +131,15 @@ inline void integrate_pack(MotionBlock& b, int at, float dt_s, float smoothing_s
   tx = tx * inverse, ty = ty * inverse, tz = tz * inverse;
 
   // The yaw rate that drives bank and bend, low-pass filtered so they do not flicker: the
-  // signed turn about the vertical, positive to the left, over dt.
+  // signed turn about the vertical, positive to the left, over dt. In a fast start it is taken
+  // as it is: the C-start bends the body into its C within the turn, about 20 ms (Eaton et al.
+  // 1977), where the filter would take turn_smoothing; once the fast start is over, the bend
+  // relaxes from there through the filter.
   const F8 cross_z = hx * ty - hy * tx;
   const F8 dot_h = hx * tx + hy * ty;
   const F8 yaw_rate = atan2_pack(cross_z, dot_h) / dt;
   const F8 now_yaw_rate = load(b.yaw_rate + at);
-  store(b.yaw_rate + at, now_yaw_rate + smoothing * (yaw_rate - now_yaw_rate));
+  store(b.yaw_rate + at, select(starting, yaw_rate, now_yaw_rate + smoothing * (yaw_rate - now_yaw_rate)));
 
   // Semi-implicit Euler: the new velocity moves the fish. The separation from bodies closer
   // than the least clearance (neighbour_kernel.h) moves it sideways out of them, its part

@@ -335,8 +335,10 @@ def c_starts(params, within=1.5, fps=200):
     centroid, seen at 200 fps. For each fish that comes within `within` L (the default
     startle_distance) of the predator's surface, from the first frame it does (t0): the latency (until it is 10 % faster
     than at t0, or turned 10 degrees), the distance it covers in the next 100 ms (L), how far it
-    has turned 20 ms on (degrees), and its escape bearing (its move over 200 ms against the
-    direction to the predator at t0: 180 straight away)."""
+    has turned 20 ms on (degrees), its escape bearing (its move over 200 ms against the
+    direction to the predator at t0: 180 straight away), and how far its body bends within
+    50 ms (the largest sum of its bone angles, rad); and the calm school's 99th percentile of
+    that sum."""
     length, frames, at = params.body_length, 3 * fps, fps
     calm = shoal.simulate(params, frames, fps=fps, warmup=3.0)
     point = calm.positions[at].mean(axis=0).astype(np.float64)
@@ -351,7 +353,8 @@ def c_starts(params, within=1.5, fps=200):
     unit = v / speed[..., None]
     near = (np.linalg.norm(x - path[:, None, :], axis=-1) - 0.5 * length) / L < within
     n100, n200 = fps // 10, fps // 5
-    out = {"latency": [], "d100": [], "turn20": [], "bearing": []}
+    out = {"latency": [], "d100": [], "turn20": [], "bearing": [], "bend": []}
+    bend = np.abs(traj.bone_angles.astype(np.float64).sum(axis=-1))
     for i in range(traj.count):
         hits = np.flatnonzero(near[1:, i])
         if len(hits) == 0 or hits[0] + 1 + n200 >= frames:
@@ -364,8 +367,11 @@ def c_starts(params, within=1.5, fps=200):
         out["turn20"].append(turned[fps // 50])
         move, threat = x[t0 + n200, i] - x[t0, i], path[t0] - x[t0, i]
         out["bearing"].append(np.degrees(np.arccos(move @ threat / np.linalg.norm(move) / np.linalg.norm(threat))))
+        out["bend"].append(bend[t0:t0 + fps // 20, i].max())
     calm_d100 = np.median(np.linalg.norm(calm.positions[n100:] - calm.positions[:-n100], axis=-1) / calm.body_lengths)
-    return {k: np.array(a) for k, a in out.items()}, calm_d100
+    out = {k: np.array(a) for k, a in out.items()}
+    out["calm_bend"] = np.percentile(np.abs(calm.bone_angles.astype(np.float64).sum(axis=-1)), 99)
+    return out, calm_d100
 
 
 @pytest.mark.parametrize("seed", [0, 1])
@@ -375,7 +381,9 @@ def test_startled_fish_c_start_as_eaton_measured(seed):
     # away, clustered near 130 and 180 degrees. Measured (seeds 0 - 3, 40 - 52 fish each): latency
     # 5 ms at the median (one 5 ms frame), 0.53 - 0.55 L in 100 ms at the median (10th - 90th
     # percentile 0.38 - 0.77; a cruising fish 0.20 L), turned 49 - 74 degrees 20 ms on, bearings
-    # 120 - 180 degrees, median 134 - 137.
+    # 120 - 180 degrees, median 134 - 137; the body bent 1.58 - 1.65 rad (bone angles summed) at
+    # the median within 50 ms, against 1.08 for the calm school's 99th percentile (1.30 - 1.39
+    # while the fast start's bend still went through turn_smoothing).
     out, calm_d100 = c_starts(shoal.SchoolParams(count=150, seed=seed))
     assert len(out["d100"]) >= 30
     assert np.median(out["latency"]) <= 10.0, out["latency"]
@@ -383,6 +391,7 @@ def test_startled_fish_c_start_as_eaton_measured(seed):
     assert np.median(out["d100"]) > 2 * calm_d100  # a burst, not a cruise
     assert np.median(out["turn20"]) >= 30, out["turn20"]  # stage 1: the turn comes first, and fast
     assert np.all(out["bearing"] >= 90) and 120 <= np.median(out["bearing"]) <= 180, out["bearing"]
+    assert np.median(out["bend"]) >= 1.35 * out["calm_bend"], (out["bend"], out["calm_bend"])  # the C
 
 
 def test_no_c_start_without_startle_distance_or_fast_start():
