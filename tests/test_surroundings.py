@@ -287,6 +287,18 @@ def test_fountain_effect_and_reforming(attack):
     assert p[passed + 10 * FPS:].min() > 0.65  # and it re-formed (Tunstrom: polarized > 0.65)
 
 
+def strike_path(calm, at, fps, length):
+    """Where a predator darting at 12 L/s (``length``: L, m) across a school's path is, frame by
+    frame at ``fps``: through the point where the calm school's centroid is at frame ``at``,
+    square to its mean heading then, level (float32, m)."""
+    point = calm.positions[at].mean(axis=0).astype(np.float64)
+    heading = calm.velocities[at].mean(axis=0).astype(np.float64)
+    across = np.cross(heading / np.linalg.norm(heading), [0.0, 0.0, 1.0])
+    across /= np.linalg.norm(across)
+    t = (np.arange(calm.frames) - at) / fps
+    return (point + (12 * length * t)[:, None] * across).astype(np.float32)
+
+
 def strike(seed, count=300):
     """A predator (radius 0.5 L) darting at 12 L/s across a school's path, through the point
     where the school's centroid is 4 s in, and on; and the same school without it."""
@@ -295,11 +307,7 @@ def strike(seed, count=300):
     frames, at = FPS * 8, FPS * 4
     calm = shoal.simulate(params, frames, warmup=2.0)
     point = calm.positions[at].mean(axis=0)
-    heading = calm.velocities[at].mean(axis=0)
-    across = np.cross(heading / np.linalg.norm(heading), [0.0, 0.0, 1.0])
-    across /= np.linalg.norm(across)
-    t = (np.arange(frames) - at) / FPS
-    path = (point + (12 * length * t)[:, None] * across).astype(np.float32)
+    path = strike_path(calm, at, FPS, length)
     attacked = shoal.simulate(params, frames, warmup=2.0, predators=[shoal.Predator(path, radius=0.5 * length)])
     return params, calm, attacked, point, at
 
@@ -341,11 +349,7 @@ def c_starts(params, within=1.5, fps=200):
     that sum."""
     length, frames, at = params.body_length, 3 * fps, fps
     calm = shoal.simulate(params, frames, fps=fps, warmup=3.0)
-    point = calm.positions[at].mean(axis=0).astype(np.float64)
-    heading = calm.velocities[at].mean(axis=0).astype(np.float64)
-    across = np.cross(heading / np.linalg.norm(heading), [0.0, 0.0, 1.0])
-    across /= np.linalg.norm(across)
-    path = (point + (12 * length * (np.arange(frames) - at) / fps)[:, None] * across).astype(np.float32)
+    path = strike_path(calm, at, fps, length)
     traj = shoal.simulate(params, frames, fps=fps, warmup=3.0, predators=[shoal.Predator(path, radius=0.5 * length)])
     L = traj.body_lengths.astype(np.float64)
     x, v = traj.positions.astype(np.float64), traj.velocities.astype(np.float64)
