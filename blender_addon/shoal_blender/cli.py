@@ -311,10 +311,10 @@ def resolve_outputs(args):
 
 
 def check_paths(args):
-    for option, path in (("--output", args.output), ("--render", args.render),
-                         ("--metrics", args.metrics), ("--plot", args.plot)):
+    for option in OUTPUT_OPTIONS:
+        path = getattr(args, option)
         if path:
-            _check_writable(option, path)
+            _check_writable("--" + option, path)
 
 
 # ---------------------------------------------------------------------------------------------
