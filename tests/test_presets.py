@@ -1,6 +1,6 @@
 """The presets, checked by the order parameters (Couzin et al. 2002; Tunstrom et al. 2013): each
-lands in its state from a random start and stays there, and the schooling preset's nearest
-neighbour is 0.5 - 1 body length (Pitcher & Partridge 1979).
+lands in its state from a random start and stays there, and in the schooling and milling
+presets the nearest neighbour is 0.5 - 1 body length (Pitcher & Partridge 1979).
 
 The figures quoted below were measured with every preset through ``shoal.preset`` for seeds
 0 - 19 at 100 and at 300 fish, 60 s at 24 fps (docs/presets.md has the table). A state counts as
@@ -94,14 +94,17 @@ def test_schooling_polarizes_from_a_random_start_and_stays_polarized(schooling):
     assert len(failed) <= 1, failed
 
 
-def test_schooling_nearest_neighbour_is_half_to_one_body_length(schooling):
-    # Pitcher & Partridge 1979: about 0.5 - 1 L (60 s runs at 28d70f4: 0.74 - 0.78 L at 100 - 300 fish).
-    def check(tr):
-        nnd = metrics.nearest_neighbour_distance(tr.positions[-96::12]) / tr.body_lengths
-        median = float(np.median(nnd))
-        return None if 0.5 <= median <= 1.0 else f"median nearest neighbour {median:.2f} L"
+def spacing(tr):
+    """None if the median nearest neighbour over the last 4 s is 0.5 - 1 L (Pitcher & Partridge
+    1979), else what it is."""
+    nnd = metrics.nearest_neighbour_distance(tr.positions[-96::12]) / tr.body_lengths
+    median = float(np.median(nnd))
+    return None if 0.5 <= median <= 1.0 else f"median nearest neighbour {median:.2f} L"
 
-    assert failures(schooling, check) == {}
+
+def test_schooling_nearest_neighbour_is_half_to_one_body_length(schooling):
+    # 60 s runs at 28d70f4: 0.74 - 0.78 L at 100 - 300 fish.
+    assert failures(schooling, spacing) == {}
 
 
 # At 10,000 fish, from random headings. Measured over seeds 0 - 11: P > 0.9 reached at frame 188
@@ -148,12 +151,13 @@ def test_schooling_polarizes_ten_thousand_fish_and_keeps_their_spacing():
 
 
 # --------------------------------------------------------------------------------------------
-# milling: M > 0.65 and P < 0.35. Measured at 28d70f4: 40 of 40 runs reached it, within 112
-# frames at the median, 244 at the 90th percentile and 308 at worst (100 fish; 184, 253 and
-# 258 at 300 fish), and stayed in it after: every frame in 39 runs, 81 % of them in the other
-# (seed 13 at 300 fish); M 0.85 - 0.88, P 0.05 - 0.09 over the last 20 s. At 30 fish, 30 of 30
-# runs reached it, at a median of 190 frames, all but seeds 3 (835) and 301 (485) by 446, and
-# stayed in it for 80 - 100 % of the frames after.
+# milling: M > 0.65 and P < 0.35. Measured at e15db65 with the preset's spacing widened
+# (collision_distance 0.6, avoidance 300, anchoring 12): 40 of 40 runs reached it, within 155
+# frames at the median, 299 at the 90th percentile and 451 at worst (100 fish; 199, 388 and 405
+# at 300 fish), and stayed in it after: at least 98 % of the frames in every run; M 0.86 - 0.87,
+# P 0.06 - 0.09 over the last 20 s; median nearest neighbour 0.64 - 0.66 L (100 fish) and
+# 0.59 - 0.60 L (300). At 30 fish, 30 of 30 runs reached it, at a median of 190 frames, all but
+# seeds 6 (676) and 15 (632) by 528, and stayed in it for 86 - 100 % of the frames after.
 
 MILLING_RUNS = [(100, s) for s in range(10)] + [(300, s) for s in range(3)]
 # Which seeds of a 30-fish mill are late is chaotic: any change of rounding reshuffles them.
@@ -206,6 +210,12 @@ def test_milling_circles_round_its_home_point(milling):
         return None if drift < 2.0 else f"centre {drift:.1f} L from home"
 
     assert len(failures(milling, check)) <= 2
+
+
+def test_milling_keeps_half_to_one_body_length_between_neighbours(milling):
+    # The pull home presses a bigger mill tighter
+    # (0.42 L at 1000 fish with the preset's earlier avoidance); measured 0.59 - 0.66 L here.
+    assert failures(milling, spacing) == {}
 
 
 # --------------------------------------------------------------------------------------------

@@ -13,15 +13,16 @@ and the figures measured are in docs/presets.md; in short (P polarization, M mil
   force slack within 1.3 times the school's natural radius), so that the nearest neighbour
   stays 0.5 - 0.8 L at every size; a brisk cruise, so that the domains a random start orders
   into mix and merge before they can settle into circling each other.
-- ``milling``: a torus, M > 0.65 and P < 0.35, within about 5 s (median, 100 fish; 8 s at
-  300) and 13 s at worst in the runs measured at 100 - 300 fish (9 s at the median at 1000
-  fish); 30 fish mill too, less steadily. A harmonic pull toward a home
+- ``milling``: a torus, M > 0.65 and P < 0.35, within about 6.5 s (median, 100 fish; 8 s at
+  300) and 19 s at worst in the runs measured at 100 - 300 fish (15 s at worst in 8 runs at
+  1000 fish), with the nearest neighbour 0.54 - 0.66 L; 30 fish mill too, less steadily. A harmonic pull toward a home
   point (``anchoring``, the point is ``spawn_center``) holds the school in place; a turn-rate
   limit (``max_turn_rate``, as in Couzin's model) keeps the fish from turning tighter than
   about 1.4 L, so they circle round an emptier core, and each lap takes 2.5 s (neighbours
   agree on a sense of rotation lap by lap); little pitch, so every fish circles about the same
   vertical axis; weak alignment, so the school does not polarize into a group that orbits the
-  point; strong collision avoidance, so the pull does not crush the torus.
+  point; strong collision avoidance over a wide personal space, so the pull does not press the
+  torus below half a body length between neighbours.
 - ``swarming``: a cohesive, disordered swarm (P < 0.35 and M < 0.35) from the start: no
   alignment, heading noise.
 - ``bait_ball``: a loose, disordered aggregation round its home point (``spawn_center``)
@@ -49,8 +50,8 @@ _PRESETS = {
         max_acceleration=30.0, cruise_speed=3.0, attraction=0.0, spacing=4.0, optimal_distance=0.8,
         collision_distance=0.5, avoidance=60.0, centring=1.0, centring_slack=1.3, anchoring=0.0, wander=0.3),
     "milling": dict(
-        _RANDOM_START, anchoring=8.5, alignment=2.4, max_turn_rate=2.5, max_pitch=0.2, wander=0.02,
-        drag=4.0, attraction=0.0, centring=0.0, avoidance=200.0, collision_distance=0.5,
+        _RANDOM_START, anchoring=12.0, alignment=2.4, max_turn_rate=2.5, max_pitch=0.2, wander=0.02,
+        drag=4.0, attraction=0.0, centring=0.0, avoidance=300.0, collision_distance=0.6,
         optimal_distance=0.7, perception_radius=1.75, field_of_view=270.0, min_speed=0.3, cruise_speed=3.5),
     "swarming": dict(
         _RANDOM_START, alignment=0.0, attraction=2.0, centring=1.0, centring_slack=1.3, anchoring=0.0,
