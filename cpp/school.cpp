@@ -124,6 +124,12 @@ void School::steer_block(MotionBlock* block, int count, const int* fish, const S
       if (predators) away = flee(view, around, c_, &block->fast_start[lane], &weight);
       block->escape_budget[lane] = weight * c_.escape_acceleration;
       if (seeking) toward = seek_goal(view, way.way, c_);
+      if (predators) {
+        float(*pull)[MotionBlock::kLanes] = block->request[MotionBlock::kSchooling];
+        const glm::vec3 kept =
+            short_of_predators(view, around, c_, glm::vec3(pull[0][lane], pull[1][lane], pull[2][lane]));
+        for (int a = 0; a < 3; ++a) pull[a][lane] = kept[a];
+      }
       float(*request)[3][MotionBlock::kLanes] = block->request;  // flee and goal: zero from the kernel
       for (int a = 0; a < 3; ++a) {
         if (meshes) request[MotionBlock::kBoundary][a][lane] += push[a];

@@ -186,6 +186,28 @@ glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& 
   return total;
 }
 
+// Why: the school's pulls point at its centre and its home, and a predator that has gone into
+// the school, or over its home, sits there. Under threat those pulls are ten times as strong in
+// a bait ball (threat_cohesion), so they pressed the fish nearest the predator against its
+// min_approach shell, which then carried them along sideways at the predator's speed (with a
+// predator 10 L across swimming through a bait ball of 100 fish at 4.8 L/s, 20 % of the
+// fish-frames after the first second moved more than 60 degrees off their heading; 3 % with
+// the pull toward the predator taken off, tests/test_surroundings.py). Fish keep clear of a
+// predator and regroup round it, not through it (Pitcher & Wyche 1983: the vacuole).
+glm::vec3 short_of_predators(const FishView& fish, const Surroundings& s, const Coefficients& c, glm::vec3 pull) {
+  const float reaction = c.predator_reaction_distance * fish.length;
+  for (const Predator& p : s.predators) {
+    const glm::vec3 toward = p.position - fish.position;
+    const float distance = glm::length(toward);
+    if (distance <= 0.0f || reaction <= 0.0f) continue;
+    const float threat = std::clamp(1.0f - (distance - p.radius) / reaction, 0.0f, 1.0f);
+    const glm::vec3 u = toward / distance;
+    const float in = glm::dot(pull, u);
+    if (in > 0.0f) pull -= (std::min(1.0f, 2.0f * threat) * in) * u;
+  }
+  return pull;
+}
+
 bool senses_predator(const glm::vec3& position, float length, const Surroundings& s, const Coefficients& c) {
   return predator_within(position, c.predator_reaction_distance * length, s);
 }

@@ -67,6 +67,14 @@ glm::vec3 mesh_push(const FishView& fish, const Surroundings& s, const Coefficie
 /// (escape_acceleration).
 glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& c, float* fast_start, float* weight);
 
+/// `pull` (m/s^2: the fish's pulls toward its neighbours, the school's centre and its home)
+/// without the part that would draw it toward a predator: for each predator whose surface is
+/// within predator_reaction_distance, the part of the pull toward the predator's centre is
+/// taken off, in proportion to twice the fish's threat (from nothing at the reaction distance
+/// to all of it from half that distance in). A pull may still turn the fish along the
+/// predator, never into it.
+glm::vec3 short_of_predators(const FishView& fish, const Surroundings& s, const Coefficients& c, glm::vec3 pull);
+
 /// The way toward the goal for one fish: `way` unit, or zero (no pull); `routed` if it comes
 /// from the navigation field.
 struct GoalWay {

@@ -120,8 +120,9 @@ def pair_geometry(x, heading, lengths, p):
     return r, d2, d, r_hat, sensed, ahead, g_now, away
 
 
-def steering_requests(x, heading, speed, lengths, p):
-    """Every fish's four requests (collision, boundary, alignment, schooling), m/s^2."""
+def steering_requests(x, heading, speed, lengths, p, predators=()):
+    """Every fish's four requests (collision, boundary, alignment, schooling), m/s^2, among
+    ``predators`` ((centre, radius) pairs, m)."""
     n = len(x)
     r, d2, d, r_hat, sensed, ahead, g_now, away = pair_geometry(x, heading, lengths, p)
 
@@ -177,7 +178,22 @@ def steering_requests(x, heading, speed, lengths, p):
     pull = np.where(dist > school_radius, p.centring * (dist - school_radius) / np.where(dist > 0, dist, 1), 0.0)
     schooling += pull[:, None] * inward
     schooling += p.anchoring * (np.array(p.spawn_center) - x)
+    schooling = short_of_predators(x, lengths, schooling, predators, p)
     return collision, boundary, alignment, schooling, sensed.sum(axis=1)
+
+
+def short_of_predators(x, lengths, pull, predators, p):
+    """``pull`` less its part toward each predator within reaction distance, all of it from half
+    that distance in (cpp/surroundings.h)."""
+    pull = pull.copy()
+    for centre, radius in predators:
+        toward = np.asarray(centre, float) - x
+        distance = np.linalg.norm(toward, axis=1)
+        threat = np.clip(1 - (distance - radius) / (p.predator_reaction_distance * lengths), 0, 1)
+        u = toward / distance[:, None]
+        inward = np.maximum((pull * u).sum(axis=1), 0.0)
+        pull -= (np.minimum(1.0, 2 * threat) * inward)[:, None] * u
+    return pull
 
 
 def separation(x, heading, lengths, p):

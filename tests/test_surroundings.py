@@ -414,6 +414,39 @@ def test_no_c_start_without_startle_distance_or_fast_start():
         assert np.percentile(out["d100"], 10) < 0.5 * np.percentile(startled["d100"], 10), (off, out["d100"])
 
 
+def sideways_share(seed, count=100, radius=1.0):
+    """A predator 10 L across swims straight through a bait ball at 4.8 L/s (the ball's home
+    point on its path): the share of the fish-frames, from the first frame a fish is at its
+    min_approach shell, in which a fish moves at more than 60 degrees to its heading at over
+    0.5 L/s (carried along by the shell instead of swimming)."""
+    frames, fps = 250, 24.0
+    t = np.arange(frames) / (frames - 1)
+    path = np.stack([-5.0 + 10.0 * t, 0.0 * t, 0.0 * t], axis=1)
+    params = shoal.preset("bait_ball", count=count, seed=seed)
+    tr = shoal.simulate(params, frames, fps, predators=[shoal.Predator(path, radius=radius)], threads=1)
+    pos = tr.positions.astype(np.float64)
+    lengths = tr.body_lengths.astype(np.float64)
+    velocity = tr.velocities.astype(np.float64)
+    heading = velocity / np.linalg.norm(velocity, axis=-1, keepdims=True)
+    move = (pos[1:] - pos[:-1]) * fps
+    speed = np.linalg.norm(move, axis=-1)
+    cos = np.einsum("fnk,fnk->fn", move, heading[:-1]) / np.maximum(speed, 1e-12)
+    sideways = (cos < 0.5) & (speed / lengths > 0.5)
+    gap = (np.linalg.norm(pos - path[:, None], axis=-1) - radius) / lengths
+    contact = int(np.argmax(gap.min(axis=1) < 1.01))
+    assert contact > 0 and gap.min() > 0.999  # it reached the shell, and none came nearer
+    return float(sideways[contact:].mean())
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_a_predator_through_a_bait_ball_does_not_carry_fish_along(seed):
+    # The ball's pulls (ten times as strong under threat) point at its home and centre, where
+    # the predator now is: they pressed the fish nearest it against its shell, which carried
+    # them along sideways. Measured, seeds 1 - 6: 17 - 22 % of the fish-frames with the full
+    # pulls, 1.7 - 3.8 % with their part toward the predator taken off (short_of_predators).
+    assert sideways_share(seed) < 0.08
+
+
 def test_predator_bad_input():
     with pytest.raises(ValueError, match=r"Predator positions must have shape \(N, 3\)"):
         shoal.Predator(np.zeros((5, 2)), 0.1)

@@ -14,11 +14,13 @@ FPS = 24
 
 
 def predator_at(school, offset_L, radius_L=1.0):
-    """Puts one resting predator `offset_L` body lengths (+X) from the school's centroid."""
+    """Puts one resting predator `offset_L` body lengths (+X) from the school's centroid; returns
+    its (centre, radius), m, as the core has them."""
     L = float(school.body_lengths.mean())
-    centre = school.positions.mean(axis=0)
-    school.set_predators((centre + [offset_L * L, 0, 0])[None].astype(np.float32), np.zeros((1, 3), np.float32),
-                         np.array([radius_L * L], np.float32))
+    centre = (school.positions.mean(axis=0) + [offset_L * L, 0, 0]).astype(np.float32)
+    radius = np.float32(radius_L * L)
+    school.set_predators(centre[None], np.zeros((1, 3), np.float32), np.array([radius], np.float32))
+    return centre.astype(np.float64), float(radius)
 
 
 def test_no_predator_no_threat():
@@ -88,10 +90,10 @@ def test_steering_under_threat_matches_reference(threatened):
                                 centring=1.5, centring_slack=0.6, wander=0.5, threat_memory=0.5)
     school = shoal.School(params)
     school.advance(12, FPS)
-    predator_at(school, 4.0)
+    predators = [predator_at(school, 4.0)]
     school.advance(1, FPS)
     if threatened == "decayed":
-        predator_at(school, 300.0)
+        predators = [predator_at(school, 300.0)]
         school.advance(8, FPS)
     threat = school.threat
     assert threat == 1.0 if threatened == 1.0 else 0.2 < threat < 0.9
@@ -99,8 +101,8 @@ def test_steering_under_threat_matches_reference(threatened):
     v = school.velocities.astype(np.float64)
     speed = np.linalg.norm(v, axis=1)
     lengths = school.body_lengths.astype(np.float64)
-    expected = ref.steering_requests(x, v / speed[:, None], speed, lengths, ref.under_threat(params, threat))
-    calm = ref.steering_requests(x, v / speed[:, None], speed, lengths, params)
+    expected = ref.steering_requests(x, v / speed[:, None], speed, lengths, ref.under_threat(params, threat), predators)
+    calm = ref.steering_requests(x, v / speed[:, None], speed, lengths, params, predators)
     got = school.steering()
     for name, want in zip(["collision", "boundary", "alignment", "schooling"], expected[:4]):
         np.testing.assert_allclose(got[name], want, atol=1e-3 * np.abs(want).max() + 1e-9, rtol=1e-4, err_msg=name)
