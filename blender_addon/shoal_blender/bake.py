@@ -97,7 +97,9 @@ MAX_THREADS = 1024
 
 
 def validate(request):
-    """Raise ValueError naming the first setting that cannot be baked."""
+    """Raise ValueError naming the first setting that cannot be baked; else return warnings (a
+    list of lines) about settings that can, but look wrong."""
+    warnings = []
     _validate_name(request.school_name)
     for label, frame in (("frame_start", request.frame_start), ("frame_end", request.frame_end)):
         if not 0 <= int(frame) <= properties.MAX_FRAME:
@@ -119,13 +121,13 @@ def validate(request):
         obj = bpy.data.objects.get(request.body_object)
         if obj is None:
             raise ValueError("body_object: no object named %r" % request.body_object)
-        if obj.type != 'MESH' or len(obj.data.vertices) == 0:
+        if obj.type != 'MESH':
             raise ValueError("body_object %r must be a mesh object with vertices, got %s"
                              % (obj.name, surroundings.with_article(obj.type)))
         if obj.get(TAG) is not None:
             raise ValueError("body_object %r belongs to a baked school; pick a mesh of your own"
                              % obj.name)
-        fish_mesh.body_bounds(obj.data)
+        warnings += fish_mesh.check_body_object(obj, bpy.context.evaluated_depsgraph_get())
     if not (isinstance(request.threads, int) and 0 <= request.threads <= MAX_THREADS):
         raise ValueError("threads must be in [0, %d] (0: as many as Blender renders with), "
                          "got %r" % (MAX_THREADS, request.threads))
@@ -134,6 +136,7 @@ def validate(request):
     if not (request.predator_radius >= 0.0 and np.isfinite(request.predator_radius)):
         raise ValueError("predator_radius must be zero (each object's size) or more metres, "
                          "got %r" % (request.predator_radius,))
+    return warnings
 
 
 def _validate_name(name):
@@ -303,7 +306,7 @@ def bake_school(context, request, progress=True):
     """Simulate and bake ``request`` into ``context.scene``, replacing that school's previous
     bake. Raises ValueError (scene untouched) on bad settings. Returns a summary dict."""
     t0 = time.perf_counter()
-    validate(request)
+    warnings = validate(request)
     if context.mode != 'OBJECT':
         raise ValueError("baking needs Object Mode (the scene is in %s)" % context.mode)
     around = prepare(context, request)
@@ -315,7 +318,6 @@ def bake_school(context, request, progress=True):
                       request.threads, "" if request.threads == 1 else "s"))
     arrays = simulate(request, around)
     t_sim = time.perf_counter() - t0
-    warnings = []
     series = None
     if request.metrics:
         try:
@@ -419,6 +421,7 @@ def _build(context, request, arrays, made, prog):
     collection["shoal_count"] = int(count)
 
     reps, group_of = _proportion_groups(arrays["bone_lengths"], body_lengths)
+    bodies = _body_meshes(context, request, reps, snout, made)
     rigs = []
     for g in range(len(reps)):
         suffix = "" if len(reps) == 1 else ".%d" % g
@@ -445,7 +448,7 @@ def _build(context, request, arrays, made, prog):
             pbone.rotation_mode = 'XYZ'
 
     if request.body != 'NONE':
-        _add_bodies(request, fish, reps, group_of, collection, snout, made)
+        _add_bodies(request, fish, reps, group_of, collection, bodies, snout, made)
 
     # Keys: (N, channels, 2F) rows of (frame, value) pairs, written one F-curve at a time.
     frames = np.arange(request.frame_start, request.frame_end + 1, dtype=np.float32)
@@ -514,8 +517,13 @@ def _mode_set(context, obj, mode):
         bpy.ops.object.mode_set(mode=mode)
 
 
-def _add_bodies(request, fish, reps, group_of, collection, snout, made):
+def _body_meshes(context, request, reps, snout, made):
+    """One body mesh for each proportion group (none for body NONE). Made before the fish, while
+    the scene's evaluation is still current: a body object is read as it looks in the scene."""
+    if request.body == 'NONE':
+        return []
     name = request.school_name
+    depsgraph = context.evaluated_depsgraph_get() if request.body == 'OBJECT' else None
     material = None
     meshes = []
     for g, fractions in enumerate(reps):
@@ -526,14 +534,19 @@ def _add_bodies(request, fish, reps, group_of, collection, snout, made):
         elif request.body == 'CONE':
             mesh = fish_mesh.cone_mesh(mesh_name, snout)
         else:
-            source = bpy.data.objects[request.body_object].data
-            mesh = fish_mesh.fitted_copy(source, mesh_name, snout)
+            mesh = fish_mesh.fitted_copy(bpy.data.objects[request.body_object], depsgraph,
+                                         mesh_name, snout)
         _tag(mesh, name, made)
         if request.body in ('MESH', 'CONE'):
             if material is None:
                 material = _tag(fish_mesh.fish_material("%s_skin" % name), name, made)
             mesh.materials.append(material)
         meshes.append(mesh)
+    return meshes
+
+
+def _add_bodies(request, fish, reps, group_of, collection, meshes, snout, made):
+    name = request.school_name
     deform = request.body != 'CONE'  # cones are rigid previews: no modifier to evaluate
     bound = set()
     for i, arm_obj in enumerate(fish):

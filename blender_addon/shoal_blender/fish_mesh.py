@@ -111,8 +111,7 @@ def cone_mesh(name, snout_offset):
 
 def body_bounds(source_mesh):
     """The user's body mesh's vertices (N x 3, float64) and their bounds (lo, hi); ValueError
-    naming the mesh if it cannot be a body: no vertices, or no extent along X. Reads only:
-    called before anything is made."""
+    naming the mesh if it cannot be a body: no vertices, or no extent along X. Reads only."""
     n = len(source_mesh.vertices)
     if n == 0:
         raise ValueError("the body object's mesh '%s' has no vertices" % source_mesh.name)
@@ -126,17 +125,51 @@ def body_bounds(source_mesh):
     return co, lo, hi
 
 
-def fitted_copy(source_mesh, name, snout_offset):
-    """A copy of the user's mesh (modelled snout toward +X, back toward +Z), scaled uniformly to
-    length 1 along X and moved so that its snout is at +snout_offset and its axis on X.
-    ValueError (nothing copied) if the mesh cannot be a body (``body_bounds``)."""
-    co, lo, hi = body_bounds(source_mesh)
+def _turned_and_scaled(obj):
+    """``obj``'s world matrix without its translation (the body is centred afresh anyway)."""
+    return obj.matrix_world.to_3x3().to_4x4()
+
+
+def check_body_object(obj, depsgraph):
+    """ValueError naming ``obj`` if it cannot be a body as it looks in the scene (its modifiers
+    applied, turned and scaled as it is); else warnings (a list of lines): one if its longest
+    side is not along X, the way the snout must point. Makes nothing."""
+    evaluated = obj.evaluated_get(depsgraph)
+    mesh = evaluated.to_mesh()
+    try:
+        mesh.transform(_turned_and_scaled(obj))
+        _, lo, hi = body_bounds(mesh)
+    finally:
+        evaluated.to_mesh_clear()
+    size = hi - lo
+    if size[0] < max(size[1], size[2]):
+        return ["the body object '%s' is longer along %s (%.3g) than along X (%.3g): a body's "
+                "snout points along +X, its back along +Z" % (obj.name, "Y" if size[1] > size[2] else "Z",
+                                                               max(size[1], size[2]), size[0])]
+    return []
+
+
+def fitted_copy(obj, depsgraph, name, snout_offset):
+    """A body from the user's object as it looks in the scene (its modifiers applied, turned and
+    scaled as it is; modelled snout toward +X, back toward +Z): scaled uniformly to length 1
+    along X and moved so that its snout is at +snout_offset and its axis on X. ValueError
+    (nothing made) if it cannot be a body (``body_bounds``)."""
+    mesh = bpy.data.meshes.new_from_object(obj.evaluated_get(depsgraph), preserve_all_data_layers=True,
+                                           depsgraph=depsgraph)
+    try:
+        mesh.name = name
+        turn = _turned_and_scaled(obj)
+        mesh.transform(turn)
+        if turn.determinant() < 0.0:  # mirrored by a negative scale: faces would point inward
+            mesh.flip_normals()
+        co, lo, hi = body_bounds(mesh)
+    except BaseException:
+        bpy.data.meshes.remove(mesh)
+        raise
     length = hi[0] - lo[0]
     centre = 0.5 * (lo + hi)
     co = (co - np.array([hi[0], centre[1], centre[2]])) / length
     co[:, 0] += snout_offset
-    mesh = source_mesh.copy()
-    mesh.name = name
     mesh.vertices.foreach_set("co", co.astype(np.float32).ravel())
     mesh.update()
     return mesh

@@ -1,6 +1,8 @@
 """What a bake makes (objects, bones, Actions, keys, bodies), that it survives save and reopen,
 that baking again replaces it, and that clearing leaves nothing behind."""
 
+import importlib
+import math
 import os
 
 import bpy
@@ -144,6 +146,43 @@ def test_custom_body_mesh(core, scene):
     assert scene.shoal.body_object == user
     bpy.ops.shoal.clear_school()
     assert bpy.data.objects.get(user.name) == user and user.data.name == user_mesh
+
+
+def _half_box_along_y():
+    """Half a body modelled along local Y: x 0 - 0.1 (a Mirror modifier gives the other half),
+    y -1 - 1, z -0.15 - 0.15."""
+    return helpers.mesh_object("HalfFish", [((0.0, -1.0, -0.15), (0.1, 1.0, 0.15))])
+
+
+def test_a_custom_body_is_taken_as_it_looks_in_the_scene(core, scene, addon):
+    """Modelled along Y and turned in Object Mode to point along X, scaled unevenly, and
+    mirrored by a modifier: the body is what the viewport shows (modifiers applied, turned and
+    scaled), not the raw mesh, which would be 0.1 long along X and 20 times as wide."""
+    user = _half_box_along_y()
+    mirror = user.modifiers.new("Mirror", 'MIRROR')
+    mirror.use_axis[0] = True
+    user.rotation_euler = (0.0, 0.0, math.pi / 2)  # local y -> world -x, local x -> world y
+    user.scale = (1.0, 1.0, 2.0)
+    raw = len(user.data.vertices)
+    bake(body='OBJECT', body_object=user.name)
+    body = next(o for o in bpy.data.collections["Shoal"].objects if o.type == 'MESH').data
+    co = np.array([v.co for v in body.vertices])
+    size = co.max(axis=0) - co.min(axis=0)
+    # World extents 2 x 0.2 x 0.6 (length, width, height), fitted to a length of 1.
+    np.testing.assert_allclose(size, [1.0, 0.1, 0.3], atol=1e-5)
+    assert len(body.vertices) > raw  # the mirrored half is there
+    assert co[:, 0].max() == pytest.approx(core.SNOUT_OFFSET, abs=1e-5)
+    assert len(user.data.vertices) == raw and len(user.modifiers) == 1  # yours as it was
+    bake_module = importlib.import_module(addon.__name__ + ".bake")
+    fish_mesh = importlib.import_module(addon.__name__ + ".fish_mesh")
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    assert fish_mesh.check_body_object(user, depsgraph) == []
+    user.rotation_euler = (0.0, 0.0, 0.0)  # now longest along Y: said, and still baked
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    (warning,) = fish_mesh.check_body_object(user, depsgraph)
+    assert "longer along Y (2) than along X (0.2)" in warning, warning
+    request = bake_module.BakeRequest({"count": 2}, 1, 3, 24.0, body='OBJECT', body_object=user.name)
+    assert bake_module.validate(request) == [warning]
 
 
 def test_save_reopen_bake_again_clear(core, scene, tmp_path):
