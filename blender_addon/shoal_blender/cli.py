@@ -173,7 +173,10 @@ def build_parser():
     p.add_argument("--length", type=_number, metavar="METRES", help="mean body length (m)")
     p.add_argument("--swimming-number", type=_number, metavar="SW",
                    help="Nagai's swimming number U / (f l)")
-    p.add_argument("--body", choices=("mesh", "cone", "none"), help="body of each fish")
+    p.add_argument("--body", choices=("mesh", "cone", "none", "object"),
+                   help="body of each fish (object: --body-object's mesh)")
+    p.add_argument("--body-object", metavar="OBJECT",
+                   help="mesh object of the scene to use as each fish's body (sets --body object)")
     p.add_argument("--school", metavar="NAME", help="school (collection) name")
     p.add_argument("--warmup", type=_number, metavar="SECONDS",
                    help="seconds simulated before the first frame")
@@ -443,6 +446,13 @@ def run(args, cleanup):
             options[prop] = "--" + option.replace("_", "-")
     if args.body is not None:
         kw["body"] = args.body.upper()
+    if args.body_object is not None:
+        if args.body not in (None, "object"):
+            raise CliError(EXIT_USAGE, "--body-object %s: needs --body object, not --body %s"
+                           % (args.body_object, args.body))
+        kw["body"], kw["body_object"] = 'OBJECT', args.body_object
+    elif args.body == "object" and not scene.shoal.body_object:
+        raise CliError(EXIT_USAGE, "--body object: name the mesh with --body-object OBJECT")
     for option, prop in (("preset", "preset"), ("obstacles", "obstacle_collection"),
                          ("container", "container_object"), ("goal", "goal_object"),
                          ("predator_collection", "predator_collection"),
@@ -505,15 +515,6 @@ def run(args, cleanup):
             except (ValueError, RuntimeError, OSError) as exc:
                 raise CliError(EXIT_FAILED, "%s: %s" % (what, exc))
             print("shoal: wrote %s %s" % (what, written), flush=True)
-    if args.render:
-        render = importlib.import_module(package.__name__ + ".render")
-        frame = args.render_frame if args.render_frame is not None else last
-        try:
-            render.stage(scene, school, frame, samples=args.samples,
-                         resolution=args.resolution,
-                         file_format=RENDER_FORMATS[os.path.splitext(args.render)[1].lower()])
-        except ValueError as exc:
-            raise CliError(EXIT_FAILED, str(exc))
     if args.output:
         path = os.path.abspath(args.output)
         try:
@@ -525,7 +526,21 @@ def run(args, cleanup):
         if 'FINISHED' not in result or not os.path.isfile(path):
             raise CliError(EXIT_FAILED, "could not save %s" % path)
         print("shoal: saved %s" % path, flush=True)
-    if args.render:
+    if args.render:  # staged after the save: what is saved is the bake, not the preview's set-up
+        frame = args.render_frame if args.render_frame is not None else last
+        if not first <= frame <= last:
+            raise CliError(EXIT_USAGE, "--render-frame %d: outside the baked frames %d-%d"
+                           % (frame, first, last))
+        render = importlib.import_module(package.__name__ + ".render")
+        try:
+            hidden = render.stage(scene, school, frame, samples=args.samples,
+                                  resolution=args.resolution,
+                                  file_format=RENDER_FORMATS[os.path.splitext(args.render)[1].lower()])
+        except ValueError as exc:
+            raise CliError(EXIT_FAILED, str(exc))
+        for name in hidden:
+            print("shoal: the container %r is left out of the render (a closed tank round the "
+                  "school would hide it from the camera)" % name, flush=True)
         path = os.path.abspath(args.render)
         try:
             os.makedirs(os.path.dirname(path), exist_ok=True)

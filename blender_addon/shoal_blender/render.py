@@ -96,7 +96,10 @@ def setup_cycles(scene, samples, resolution, file_format='PNG'):
 
 def stage(scene, school_name, frame, samples=16, resolution=(960, 540), file_format='PNG'):
     """Ready ``scene`` to render school ``school_name`` at ``frame``, to an image of
-    ``file_format`` (an ImageFormatSettings.file_format: 'PNG', 'JPEG', 'OPEN_EXR', ...)."""
+    ``file_format`` (an ImageFormatSettings.file_format: 'PNG', 'JPEG', 'OPEN_EXR', ...). The
+    school's container (a tank round it) is hidden from the render: the camera is put outside
+    the school, so a closed tank would show only its own walls, and keep the light out. Returns
+    the names of the objects so hidden."""
     collection = next((c for c in bpy.data.collections if c.get(bake.TAG) == school_name), None)
     if collection is None:
         raise ValueError("no baked school named %r to render" % school_name)
@@ -106,6 +109,11 @@ def stage(scene, school_name, frame, samples=16, resolution=(960, 540), file_for
     aim_camera(scene, points, reach)
     _ensure_light(scene)
     _water_world(scene)
+    container = bpy.data.objects.get(collection.get("shoal_container", ""))
+    if container is None or container.hide_render:
+        return []
+    container.hide_render = True
+    return [container.name]
 
 
 def render_still(scene, filepath):

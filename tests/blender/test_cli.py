@@ -325,3 +325,71 @@ def test_bad_references_exit_non_zero_with_one_line(cli, args, status, says, tmp
     assert r.returncode == status, r.stdout + r.stderr
     assert len(errors(r)) == 1 and says in errors(r)[0], r.stderr
     assert not out.exists() and not js.exists()
+
+
+def _tank_scene(path):
+    """Your camera far off, Workbench at 1920 x 1080, and a closed tank round the spawn point."""
+    bpy.ops.wm.read_homefile(use_empty=True)
+    scene = bpy.context.scene
+    cam = bpy.data.objects.new("MyCam", bpy.data.cameras.new("MyCam"))
+    scene.collection.objects.link(cam)
+    cam.location = (11.0, -11.0, 7.0)
+    scene.camera = cam
+    scene.render.engine = 'BLENDER_WORKBENCH'  # an engine every Blender has, not Cycles
+    scene.render.resolution_x, scene.render.resolution_y = 1920, 1080
+    tank = helpers.mesh_object("Tank", [((-1, -1, -1), (1, 1, 1))])
+    tank.scale = (3.0, 3.0, 3.0)
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    return scene.render.engine
+
+
+def test_the_render_preview_is_staged_after_saving_and_sees_into_the_tank(cli, tmp_path):
+    """--render aims the camera, switches to Cycles and lights the school: none of that reaches
+    --output, which is the bake alone. A closed tank round the school is left out of the
+    still, which would otherwise show only its walls (black: the light is outside)."""
+    blend, out, png = tmp_path / "tank.blend", tmp_path / "baked.blend", tmp_path / "still.png"
+    engine = _tank_scene(blend)
+    r = helpers.run_blender(cli, ["--open", blend, "--fish", 8, "--frames", "1-12",
+                                  "--container", "Tank", "--output", out, "--render", png,
+                                  "--resolution", "64x36", "--samples", 2])
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "the container 'Tank' is left out of the render" in r.stdout, r.stdout
+    image = bpy.data.images.load(str(png))
+    pixels = np.array(image.pixels[:]).reshape(-1, image.channels)[:, :3]
+    assert pixels.mean() > 0.02, pixels.mean()  # water and fish, not a tank's inside
+    bpy.ops.wm.open_mainfile(filepath=str(out))
+    scene = bpy.context.scene
+    assert tuple(bpy.data.objects["MyCam"].location) == pytest.approx((11.0, -11.0, 7.0))
+    assert scene.camera.name == "MyCam" and scene.render.engine == engine
+    assert (scene.render.resolution_x, scene.render.resolution_y) == (1920, 1080)
+    assert not bpy.data.objects["Tank"].hide_render and scene.frame_current == 1
+    assert len(helpers.fish_objects()) == 8
+
+
+def test_a_render_frame_outside_the_bake_is_refused_after_saving_it(cli, tmp_path):
+    out, png = tmp_path / "baked.blend", tmp_path / "still.png"
+    r = helpers.run_blender(cli, ["--fish", 3, "--frames", "1-10", "--body", "none",
+                                  "--output", out, "--render", png, "--render-frame", 500])
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert errors(r) == ["shoal: error: --render-frame 500: outside the baked frames 1-10"], r.stderr
+    assert out.is_file() and not png.exists()
+
+
+def test_a_body_object_from_the_command_line(cli, tmp_path):
+    blend, out = tmp_path / "body.blend", tmp_path / "baked.blend"
+    bpy.ops.wm.read_homefile(use_empty=True)
+    helpers.mesh_object("Sardine", [((-1.0, -0.1, -0.2), (1.0, 0.1, 0.2))])
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    base = ["--open", blend, "--fish", 3, "--frames", "1-6"]
+    r = helpers.run_blender(cli, base + ["--body-object", "Sardine", "--output", out])
+    assert r.returncode == 0, r.stdout + r.stderr
+    bpy.ops.wm.open_mainfile(filepath=str(out))
+    assert bpy.context.scene.shoal.body == 'OBJECT'
+    assert bpy.context.scene.shoal.body_object.name == "Sardine"
+    bodies = [o for o in bpy.data.collections["Shoal"].objects if o.type == 'MESH']
+    assert len(bodies) == 3 and len(bodies[0].data.vertices) == 8
+    for args, says in ((["--body", "cone", "--body-object", "Sardine"], "needs --body object"),
+                       (["--body", "object"], "name the mesh with --body-object"),
+                       (["--body-object", "Nope"], "no object named 'Nope'")):
+        r = helpers.run_blender(cli, base + args)
+        assert r.returncode in (1, 2) and len(errors(r)) == 1 and says in errors(r)[0], r.stderr
