@@ -501,7 +501,10 @@ py::dict simulate(const SchoolParams& params, const py::object& frames_arg, cons
   FloatArray lengths({n, b}), body({n});
   {
     py::gil_scoped_release release;
-    if (warmup > 0.0) school.step(warmup);  // predators are absent during the warm-up
+    // Predators are absent during the warm-up. It is stepped in equal pieces of at most a step's
+    // 60 s (one piece up to 60 s: a warm-up of up to a minute is exactly one step(warmup)).
+    const int pieces = int(std::ceil(warmup / 60.0));
+    for (int k = 0; k < pieces; ++k) school.step(warmup / pieces);
     for (py::ssize_t k = 0; k < f; ++k) {
       if (k > 0) {
         // Each predator moves from its place at frame k - 1 to its place at frame k.

@@ -224,6 +224,19 @@ def test_simulate_equals_stepping_by_hand():
     np.testing.assert_array_equal(school.bone_lengths, traj.bone_lengths)
 
 
+@pytest.mark.parametrize("warmup,pieces", [(60.0, 1), (61.0, 2), (150.0, 3)])
+def test_a_warmup_of_more_than_a_step_is_stepped_in_equal_pieces(warmup, pieces):
+    # A step is at most 60 s; the warm-up may be up to an hour (61 s failed with "dt must be in
+    # (0, 60] s", a dt the caller never gave).
+    params = shoal.SchoolParams(count=12, seed=2)
+    traj = shoal.simulate(params, 2, warmup=warmup)
+    school = shoal.School(params)
+    for _ in range(pieces):
+        school.step(warmup / pieces)
+    np.testing.assert_array_equal(school.positions, traj.positions[0])
+    assert np.isfinite(traj.positions).all()
+
+
 def test_a_single_fish_cruises_straight_at_cruise_speed():
     params = shoal.SchoolParams(count=1, wander=0.0, heading_spread=0.0)
     traj = shoal.simulate(params, 96, fps=24)
