@@ -398,6 +398,11 @@ infinite values raise ValueError naming the parameter and its allowed range.)doc
   cls.def("__eq__", [](const SchoolParams& a, const SchoolParams& b) {
     return params_to_dict(a).equal(params_to_dict(b));
   });
+  // Anything else: not ours to compare (Python then says unequal), not a TypeError, so that
+  // `params == None` and `params in [None, ...]` work.
+  cls.def("__eq__", [](const SchoolParams&, const py::object&) {
+    return py::reinterpret_borrow<py::object>(Py_NotImplemented);
+  });
   cls.def("__repr__", [](const SchoolParams& p) {
     const SchoolParams defaults;
     const py::dict mine = params_to_dict(p);

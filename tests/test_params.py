@@ -37,6 +37,10 @@ def test_keywords_set_fields_and_round_trip():
     assert pickle.loads(pickle.dumps(params)) == params
     assert "count=12" in repr(params) and "drag" not in repr(params)
     assert params.replace(count=3).count == 3 and params.count == 12
+    assert params != params.replace(seed=6)
+    # Compared with anything else: unequal, not a TypeError.
+    assert params != None and not params == 3 and params not in [None, "x", params.to_dict()]  # noqa: E711
+    assert params in [None, again]
 
 
 @pytest.mark.parametrize("row", FIELDS, ids=[r["name"] for r in FIELDS])
