@@ -87,7 +87,18 @@ def _label(field):
 
 
 def _description(field):
+    """The field's doc and its range as the property takes it: a whole number's within Blender's
+    32-bit integers (said, where the core takes more), an angle's in degrees, as shown."""
     doc = field.doc[:1].upper() + field.doc[1:]
+    if field.is_int:
+        lo, hi = int(max(field.min, -INT32_MAX)), int(min(field.max, INT32_MAX))
+        text = "%s. Range %d - %d" % (doc.rstrip("."), lo, hi)
+        if field.max > INT32_MAX:
+            text += " (Blender's integer properties end there; the core takes up to %d)" % field.max
+        return text
+    if field.unit == "rad":  # an ANGLE property: Blender shows it in degrees
+        return "%s. Range %g - %g degrees" % (doc.rstrip("."), round(np.degrees(field.min), 3),
+                                              round(np.degrees(field.max), 3))
     unit = " %s" % field.unit if field.unit not in _NO_SUFFIX else ""
     return "%s. Range %g - %g%s" % (doc.rstrip("."), field.min, field.max, unit)
 
@@ -132,6 +143,8 @@ def make_property(field, hard_limits):
 
 FIELDS = core_fields()
 _CORE_DEFAULTS = compat.core().SchoolParams().to_dict()
+#: The farthest from the origin (m) the core takes a point, and the widest predator radius.
+MAX_COORDINATE = float(compat.core().MAX_COORDINATE)
 
 BOUNDARY_ITEMS = (
     ('NONE', "Open Water", "No container"),
@@ -153,6 +166,7 @@ def _container_annotations(hard_limits):
         return {}
     opts = {} if hard_limits else {"options": {'SKIP_SAVE'}}
     size_limits = dict(min=1e-3, soft_min=0.01) if hard_limits else dict(soft_min=0.01)
+    point_limits = _point_limits(hard_limits)
     return {
         "boundary": EnumProperty(
             name="Container", items=BOUNDARY_ITEMS,
@@ -161,13 +175,20 @@ def _container_annotations(hard_limits):
         "boundary_center": FloatVectorProperty(
             name="Centre", size=3, subtype='TRANSLATION', unit='LENGTH',
             default=tuple(_CORE_DEFAULTS["boundary_center"]),
-            description="Centre of the container (m)", **opts),
+            description="Centre of the container (m), each coordinate within +-%g" % MAX_COORDINATE,
+            **point_limits, **opts),
         "boundary_size": FloatVectorProperty(
             name="Size", size=3, subtype='XYZ_LENGTH', unit='LENGTH',
             default=tuple(_CORE_DEFAULTS["boundary_size"]),
             description="Half-extents of the box, or the sphere's radius as X (m)",
             **size_limits, **opts),
     }
+
+
+def _point_limits(hard_limits):
+    if hard_limits:
+        return dict(min=-MAX_COORDINATE, max=MAX_COORDINATE)
+    return dict(soft_min=-MAX_COORDINATE, soft_max=MAX_COORDINATE)
 
 
 def _spawn_annotations(hard_limits):
@@ -178,7 +199,8 @@ def _spawn_annotations(hard_limits):
         "spawn_center": FloatVectorProperty(
             name="Spawn Centre", size=3, subtype='TRANSLATION', unit='LENGTH',
             default=tuple(_CORE_DEFAULTS["spawn_center"]),
-            description="Point the school spawns around when Spawn is Custom (m)", **opts),
+            description="Point the school spawns around when Spawn is Custom (m), each "
+            "coordinate within +-%g" % MAX_COORDINATE, **_point_limits(hard_limits), **opts),
     }
 
 
@@ -242,7 +264,7 @@ class ShoalObjectRef(bpy.types.PropertyGroup):
 
 
 def predator_radius_property(hard_limits):
-    limits = dict(min=0.0, max=1e6) if hard_limits else {"options": {'SKIP_SAVE'}}
+    limits = dict(min=0.0, max=MAX_COORDINATE) if hard_limits else {"options": {'SKIP_SAVE'}}
     return FloatProperty(
         name="Predator Radius", default=0.0, soft_min=0.0, soft_max=10.0, subtype='DISTANCE',
         unit='LENGTH', precision=3,

@@ -6,6 +6,7 @@ import sys
 import zipfile
 
 import bpy
+import numpy as np
 import pytest
 
 import helpers
@@ -75,6 +76,19 @@ def test_properties_mirror_school_params(addon, core):
             assert prop.subtype == 'TIME_ABSOLUTE'
         elif unit not in ("", "fish", "fraction"):
             assert "(%s)" % unit in prop.name, (name, prop.name)
+        # The range the tooltip gives is the one the property takes, in the units it shows.
+        if unit == "rad":
+            assert "Range %g - %g degrees" % (round(np.degrees(row["min"]), 3), round(np.degrees(row["max"]), 3)) \
+                in prop.description, prop.description
+        elif row["type"] != "real":
+            assert "Range %d - %d" % (row["min"], min(row["max"], 2**31 - 1)) in prop.description, prop.description
+    seed_max = next(r["max"] for r in core.SchoolParams.fields() if r["name"] == "seed")
+    seed = settings_rna.properties["seed"].description
+    assert "Blender's integer properties end there; the core takes up to %d" % seed_max in seed, seed
+    assert settings_rna.properties["predator_radius"].hard_max == core.MAX_COORDINATE
+    for name in ("boundary_center", "spawn_center"):
+        prop = settings_rna.properties[name]
+        assert (prop.hard_min, prop.hard_max) == (-core.MAX_COORDINATE, core.MAX_COORDINATE), name
 
 
 def _broken_zip(zip_path, tmp_path, mode):
