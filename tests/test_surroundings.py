@@ -454,6 +454,9 @@ def test_predator_bad_input():
         shoal.Predator(np.zeros((5, 3)), -1.0)
     with pytest.raises(ValueError, match="finite"):
         shoal.Predator(np.full((5, 3), np.nan), 0.1)
+    for dtype in (complex, object, str):  # not silently cast (a complex one lost its imaginary part)
+        with pytest.raises(ValueError, match=r"Predator positions must be real numbers, got dtype"):
+            shoal.Predator(np.zeros((5, 3), dtype=dtype), 0.1)
     with pytest.raises(ValueError, match=r"predators\[0\] has 5 positions; it needs one per frame \(6\)"):
         shoal.simulate(shoal.SchoolParams(count=3), 6, predators=[shoal.Predator(np.zeros((5, 3)), 0.1)])
     with pytest.raises(TypeError, match=r"predators\[0\] must be a shoal.Predator"):

@@ -13,8 +13,8 @@ def _points(name: str, value, min_rows: int = 1) -> np.ndarray:
     a = np.asarray(value)
     if a.ndim != 2 or a.shape[1] != 3 or a.shape[0] < min_rows:
         raise ValueError(f"{name} must have shape (N, 3) with N >= {min_rows}, got {a.shape}")
-    if not np.issubdtype(a.dtype, np.number):
-        raise ValueError(f"{name} must be numbers, got dtype {a.dtype}")
+    if not (np.issubdtype(a.dtype, np.number) and not np.issubdtype(a.dtype, np.complexfloating)):
+        raise ValueError(f"{name} must be real numbers, got dtype {a.dtype}")
     a = np.ascontiguousarray(a, dtype=np.float32)
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name} must be finite")
