@@ -13,6 +13,7 @@ separated by commas); an empty string given means none. ``preset="milling"`` sta
 school's count, seed, body length, container and spawn point stay the scene's).
 """
 
+import json
 import os
 
 import bpy
@@ -102,6 +103,10 @@ _BAKE_OPTIONS = {
         description="Threads the simulation runs on (the same keys whatever their number); 0: "
         "as many as Blender renders with (blender -t N, else Render > Performance > Threads). "
         "Not saved with the scene"),
+    # For Adjust Last Operation (see _given): what the last run wrote back onto the operator, and
+    # which of those its caller had given.
+    "written": StringProperty(options={'HIDDEN', 'SKIP_SAVE'}),
+    "caller_given": StringProperty(options={'HIDDEN', 'SKIP_SAVE'}),
 }
 
 #: Operator string property -> the scene setting (a pointer) it stands for.
@@ -111,11 +116,37 @@ _REFERENCES = {
 }
 
 
+def _plain(value):
+    """A property's value as JSON holds it (a vector as a list)."""
+    return value if isinstance(value, (str, int, float, bool)) else list(value)
+
+
+def _given(op):
+    """Which of the operator's properties its caller gave (a function of the name). After a bake
+    the operator holds every value the bake used, so that Adjust Last Operation shows them, and
+    Blender counts each as set; on a redo one counts as given only if the first call gave it or
+    it has been changed in the panel since. So a preset typed there applies to the rest, and the
+    frames shown are the scene's unless changed."""
+    is_set = op.properties.is_property_set
+    if not (is_set("written") and op.written):
+        return is_set
+    written = json.loads(op.written)
+    first = set(json.loads(op.caller_given or "[]"))
+
+    def given(name):
+        if not is_set(name):
+            return False
+        if name in first or name not in written:
+            return True
+        return _plain(getattr(op, name)) != written[name]
+    return given
+
+
 def resolve(op, scene):
     """The settings for one bake: the operator's given properties over the scene's settings.
     Returns (BakeRequest, dict of scene-setting updates to apply after success)."""
     settings = scene.shoal
-    given = op.properties.is_property_set
+    given = _given(op)
     base = settings
     preset = op.preset.strip() if given("preset") else ""
     if preset:
@@ -216,8 +247,14 @@ def recorded_settings(request, updates):
     return out
 
 
+#: What a bake writes back onto the operator for Adjust Last Operation: the values it used.
+_SHOWN = _RECORDED + ("predator_objects", "frame_start", "frame_end", "fps")
+
+
 def _execute_bake(self, context):
     scene = context.scene
+    given = _given(self)
+    caller = sorted(n for n in _SHOWN if given(n))  # before the values used are written back
     try:
         request, updates = resolve(self, scene)
         summary = bake.bake_school(context, request)
@@ -230,12 +267,18 @@ def _execute_bake(self, context):
     apply_updates(scene, updates, request.body_object)
     bpy.data.collections[summary["collection"]]["shoal_settings"] = recorded_settings(request,
                                                                                       updates)
-    # Show the values used in the Adjust Last Operation panel (a redo then bakes them again).
+    # Show the values used in the Adjust Last Operation panel (a redo then bakes them again; what
+    # was not given and is not changed there is still taken from the scene, and a preset typed
+    # there applies to it: _given).
     for name in _RECORDED:
         setattr(self, name, updates[name])
     self.predator_objects = ", ".join(updates["predator_objects"])
+    self.frame_start, self.frame_end = int(request.frame_start), int(request.frame_end)
+    self.fps = float(request.fps)
     if self.properties.is_property_set("preset"):
         self.preset = ""  # its values are now the scene's, and shown above
+    self.written = json.dumps({n: _plain(getattr(self, n)) for n in _SHOWN})
+    self.caller_given = json.dumps(caller)
     for warning in summary["warnings"]:
         self.report({'WARNING'}, "Shoal: %s" % warning)
     around = (" among %s" % summary["surroundings"]) if summary["surroundings"] else ""

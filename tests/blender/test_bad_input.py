@@ -78,6 +78,58 @@ class _Call:
         self.reports.append((set(kind), message))
 
 
+class _Redo(_Call):
+    """A call whose properties, once set in execute, count as set, as Blender's do: run again,
+    it is Adjust Last Operation's redo of the same operator."""
+
+    def __setattr__(self, name, value):
+        if name.startswith("_") or name in ("reports", "properties"):
+            object.__setattr__(self, name, value)
+        else:
+            self._given[name] = value
+
+
+def test_a_preset_typed_in_adjust_last_operation_applies(core, scene):
+    """After a bake every value it used is on the operator, where Blender counts it as set; a
+    preset then typed in the redo panel must still apply to all that the first call did not give
+    and the panel did not change (it changed nothing: anchoring stayed 0, alignment 2)."""
+    op = bpy.types.SHOAL_OT_bake_school
+    call = _Redo(op, count=5, frame_start=1, frame_end=6, body='NONE', max_pitch=0.3)
+    assert op.execute(call, bpy.context) == {'FINISHED'}
+    assert call.anchoring == 0.0 and call.frame_end == 6 and call.fps == pytest.approx(24.0)
+    call._given["preset"] = "milling"
+    call._given["wander"] = 0.5  # changed in the panel
+    assert op.execute(call, bpy.context) == {'FINISHED'}, call.reports
+    settings, milling = scene.shoal, core.preset("milling")
+    assert settings.anchoring == pytest.approx(milling.anchoring)
+    assert settings.alignment == pytest.approx(milling.alignment)
+    assert settings.max_turn_rate == pytest.approx(milling.max_turn_rate)
+    assert settings.max_pitch == pytest.approx(0.3)  # the first call gave it
+    assert settings.wander == pytest.approx(0.5)  # the panel changed it
+    assert settings.count == 5 and settings.use_scene_frames is False
+    assert (settings.frame_start, settings.frame_end) == (1, 6)
+    coll = bpy.data.collections["Shoal"]
+    assert coll["shoal_count"] == 5 and (coll["shoal_frame_start"], coll["shoal_frame_end"]) == (1, 6)
+    # Redone again with nothing changed: the same settings, the frames still the first call's.
+    assert op.execute(call, bpy.context) == {'FINISHED'}
+    assert settings.anchoring == pytest.approx(milling.anchoring) and settings.wander == pytest.approx(0.5)
+    assert bpy.data.collections["Shoal"]["shoal_frame_end"] == 6
+
+
+def test_frames_shown_after_a_bake_are_the_scene_s_unless_changed(scene):
+    scene.frame_start, scene.frame_end = 3, 9
+    op = bpy.types.SHOAL_OT_bake_school
+    call = _Redo(op, count=3, body='NONE')
+    assert op.execute(call, bpy.context) == {'FINISHED'}
+    assert (call.frame_start, call.frame_end) == (3, 9)  # shown in the panel, not 0 and 0
+    scene.frame_end = 12  # (a redo would undo to this scene; the frames shown are not given)
+    assert op.execute(call, bpy.context) == {'FINISHED'}
+    assert bpy.data.collections["Shoal"]["shoal_frame_end"] == 12 and scene.shoal.use_scene_frames
+    call._given["frame_end"] = 7  # changed in the panel
+    assert op.execute(call, bpy.context) == {'FINISHED'}
+    assert bpy.data.collections["Shoal"]["shoal_frame_end"] == 7
+
+
 def test_execute_reports_error_and_returns_cancelled(scene):
     before = helpers.snapshot()
     call = _Call(bpy.types.SHOAL_OT_bake_school, count=3, body_length=0.0)
