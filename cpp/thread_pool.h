@@ -72,7 +72,8 @@ class ThreadPool {
   ThreadPool(const ThreadPool&) = delete;
   ThreadPool& operator=(const ThreadPool&) = delete;
 
-  int size() const { return static_cast<int>(workers_.size()) + 1; }
+  /// The threads that run its loops: in a forked child, the forking thread alone.
+  int size() const { return forked() ? 1 : static_cast<int>(workers_.size()) + 1; }
 
   /// Runs body(begin, end) over [0, n) split into contiguous chunks of at least `grain`
   /// indices (the last may be shorter).

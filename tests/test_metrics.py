@@ -88,6 +88,8 @@ def test_metrics_reject_bad_input():
         metrics.polarization(np.full((3, 3), np.nan))
     with pytest.raises(ValueError, match="at least two fish"):
         metrics.nearest_neighbour_distance(np.zeros((1, 3)))
+    with pytest.raises(TypeError, match=r"over_time takes a shoal.Trajectory .*got ndarray without body_lengths"):
+        metrics.over_time(np.zeros((4, 5, 3)))
     # The core function directly.
     with pytest.raises(ValueError, match="at least two points, got 1"):
         shoal._core.nearest_neighbour_distances(np.zeros((1, 3)))

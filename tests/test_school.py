@@ -185,6 +185,8 @@ def test_a_school_stepped_in_a_forked_child_finishes_with_the_parents_bits():
             os.close(read)
             for _ in range(20):
                 school.step(0.01)
+            if school.threads != 1:  # it says how many it steps on: the forking thread alone
+                os._exit(3)
             data = school.positions.tobytes()  # 24 kB: within the pipe's buffer, read after the exit
             while data:
                 data = data[os.write(write, data):]

@@ -67,6 +67,12 @@ def over_time(trajectory) -> dict:
     ``speed_L_per_s``, the mean speed in body lengths a second; ``tail_beat_frequency_hz``,
     the mean tail-beat frequency.
     """
+    missing = [a for a in ("body_lengths", "velocities", "positions", "times", "tail_beat_frequency",
+                           "count", "frames")
+               if not hasattr(trajectory, a)]
+    if missing:
+        raise TypeError("over_time takes a shoal.Trajectory (what shoal.simulate returns), got %s "
+                        "without %s" % (type(trajectory).__name__, ", ".join(missing)))
     lengths = np.asarray(trajectory.body_lengths, dtype=np.float64)
     speeds = np.linalg.norm(np.asarray(trajectory.velocities, dtype=np.float64), axis=-1)
     series = {
