@@ -10,6 +10,8 @@ step with the core. Two flavours:
   gets the core's ValueError (reported as an ERROR) instead of Blender clamping it silently.
 """
 
+import re
+
 import bpy
 import numpy as np
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
@@ -89,7 +91,9 @@ def _label(field):
 def _description(field):
     """The field's doc and its range as the property takes it: a whole number's within Blender's
     32-bit integers (said, where the core takes more), an angle's in degrees, as shown."""
-    doc = field.doc[:1].upper() + field.doc[1:]
+    # A sentence starts with a capital; a symbol of the model ("a1: ...", "g: ...") keeps its case.
+    symbol = re.match(r"\w{1,3}: ", field.doc) is not None
+    doc = field.doc if symbol else field.doc[:1].upper() + field.doc[1:]
     if field.is_int:
         lo, hi = int(max(field.min, -INT32_MAX)), int(min(field.max, INT32_MAX))
         text = "%s. Range %d - %d" % (doc.rstrip("."), lo, hi)

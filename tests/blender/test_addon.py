@@ -82,6 +82,8 @@ def test_properties_mirror_school_params(addon, core):
                 in prop.description, prop.description
         elif row["type"] != "real":
             assert "Range %d - %d" % (row["min"], min(row["max"], 2**31 - 1)) in prop.description, prop.description
+    assert settings_rna.properties["spacing"].description.startswith("a1: "), "the model's symbol, as written"
+    assert settings_rna.properties["drag"].description[:1].isupper()
     seed_max = next(r["max"] for r in core.SchoolParams.fields() if r["name"] == "seed")
     seed = settings_rna.properties["seed"].description
     assert "Blender's integer properties end there; the core takes up to %d" % seed_max in seed, seed
