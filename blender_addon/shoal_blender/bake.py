@@ -429,8 +429,7 @@ def _build(context, request, arrays, made, prog):
         arm.display_type = 'STICK'
         rigs.append(arm)
 
-    fish = []
-    for i in range(count):
+    def make_fish(i):
         obj = _tag(bpy.data.objects.new("%s_%0*d" % (name, digits, i), rigs[group_of[i]]),
                    name, made)
         obj.rotation_mode = 'QUATERNION'
@@ -438,10 +437,19 @@ def _build(context, request, arrays, made, prog):
         obj.rotation_quaternion = quats[0, i]
         obj.scale = (float(body_lengths[i]),) * 3
         collection.objects.link(obj)
-        fish.append(obj)
+        return obj
 
+    # Each rig's bones first, on its first fish, while that is all the school the view layer
+    # holds: Edit Mode's two mode_set calls each update the whole view layer (in Blender 5.0,
+    # 0.2 s apiece with 5,000 fish in it).
+    fish = [None] * count
     for g, fractions in enumerate(reps):
-        _build_bones(context, fish[int(np.nonzero(group_of == g)[0][0])], fractions, snout)
+        first = int(np.nonzero(group_of == g)[0][0])
+        fish[first] = make_fish(first)
+        _build_bones(context, fish[first], fractions, snout)
+    for i in range(count):
+        if fish[i] is None:
+            fish[i] = make_fish(i)
     context.view_layer.update()  # gives every fish object its pose
     for obj in fish:
         for pbone in obj.pose.bones:
