@@ -474,8 +474,9 @@ def _build(context, request, arrays, made, prog):
             prog.update(i + 1)
     if prog is not None:
         prog.update(count)
-        prog.stage("evaluating frame %d" % context.scene.frame_current)
-    context.scene.frame_set(context.scene.frame_current)
+    # The scene is not evaluated here: Blender does it when something first needs the fish
+    # posed (a redraw, a render, frame_set), and a background bake that only saves never does.
+    # (Evaluating took 8 s of a bake of 10,000 fish x 60 frames.)
     return {
         "school": name, "collection": collection.name, "fish": count, "frames": frames_n,
         "keys": count * len(layout) * frames_n, "curves": count * len(layout),

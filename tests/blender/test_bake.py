@@ -359,12 +359,11 @@ def test_one_of_several_schools_bakes_again_from_its_own_record(core, scene):
 
 
 def test_background_bakes_say_what_they_do_at_every_stage(core, scene, capsys):
-    """A farm log shows each stage, not only the keys' share: simulating and evaluating the
-    scene took 2 s and 8 s of 18 with 10,000 fish x 60 frames, with nothing printed."""
+    """A farm log shows each stage, not only the keys' share: simulating took 2 s of 18 with
+    10,000 fish x 60 frames, with nothing printed."""
     bake(count=3, body='NONE', threads=1)
     lines = [l for l in capsys.readouterr().out.splitlines() if l.startswith("shoal: baking Shoal:")]
     stages = [l.split(":", 2)[2].strip() for l in lines]
     assert stages[0] == "simulating 3 fish x %d frames after 1 s of warm-up, on 1 thread" % FRAMES
     assert stages[1] == "making 3 fish (objects, bones, bodies)"
-    assert stages[2:-1] == ["0/3 fish (0%)", "3/3 fish (100%)"]
-    assert stages[-1].startswith("evaluating frame ")
+    assert stages[2:] == ["0/3 fish (0%)", "3/3 fish (100%)"]
