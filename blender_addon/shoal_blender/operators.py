@@ -121,24 +121,29 @@ def _plain(value):
     return value if isinstance(value, (str, int, float, bool)) else list(value)
 
 
+#: Shown after a bake but, left as shown, still the scene's on a redo (use_scene_frames stays).
+_SCENE_SHOWN = ("frame_start", "frame_end", "fps")
+
+
 def _given(op):
-    """Which of the operator's properties its caller gave (a function of the name). After a bake
+    """Which of the operator's properties count as given (a function of the name). After a bake
     the operator holds every value the bake used, so that Adjust Last Operation shows them, and
-    Blender counts each as set; on a redo one counts as given only if the first call gave it or
-    it has been changed in the panel since. So a preset typed there applies to the rest, and the
-    frames shown are the scene's unless changed."""
+    Blender counts each as set. On a redo such a value, left as shown, stands as the bake's,
+    except where a preset is typed in the panel (which then supplies it) and for the frames and
+    rate (which stay the scene's); one the first call gave, or changed in the panel, is given."""
     is_set = op.properties.is_property_set
     if not (is_set("written") and op.written):
         return is_set
     written = json.loads(op.written)
     first = set(json.loads(op.caller_given or "[]"))
+    new_preset = is_set("preset") and bool(op.preset.strip())
 
     def given(name):
         if not is_set(name):
             return False
-        if name in first or name not in written:
+        if name in first or name not in written or _plain(getattr(op, name)) != written[name]:
             return True
-        return _plain(getattr(op, name)) != written[name]
+        return not (new_preset or name in _SCENE_SHOWN)
     return given
 
 

@@ -110,9 +110,12 @@ def test_a_preset_typed_in_adjust_last_operation_applies(core, scene):
     assert (settings.frame_start, settings.frame_end) == (1, 6)
     coll = bpy.data.collections["Shoal"]
     assert coll["shoal_count"] == 5 and (coll["shoal_frame_start"], coll["shoal_frame_end"]) == (1, 6)
-    # Redone again with nothing changed: the same settings, the frames still the first call's.
+    # Redone again with nothing changed, from a scene put back as it was before (as Blender's
+    # redo undoes first): the values baked, the preset's among them, the frames the first call's.
+    settings.anchoring, settings.alignment, settings.wander = 0.0, 2.0, 0.0
     assert op.execute(call, bpy.context) == {'FINISHED'}
     assert settings.anchoring == pytest.approx(milling.anchoring) and settings.wander == pytest.approx(0.5)
+    assert settings.alignment == pytest.approx(milling.alignment)
     assert bpy.data.collections["Shoal"]["shoal_frame_end"] == 6
 
 
