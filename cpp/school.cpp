@@ -18,7 +18,6 @@ namespace shoal {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kMaxStep = 60.0;  // s, longest single call to step()
 // Each fish's neighbour-list skin past its perception radius (neighbour_lists.h): a margin in
 // lengths of the longest fish plus the distance its velocity less the school's mean velocity covers
 // in kListSkinTime, in a school whose velocity differences have a root mean square of

@@ -25,8 +25,11 @@ struct SteeringBreakdown {
   std::vector<glm::vec3> allocated;  // m/s^2
 };
 
+/// The longest single call to School::step (s).
+constexpr double kMaxStep = 60.0;
+
 /// std::invalid_argument naming fps unless it is in [1/60, 1000] frames a second: a frame is
-/// one step, of at most 60 s.
+/// one step, of at most kMaxStep.
 void require_frame_rate(double fps);
 
 class School {

@@ -116,6 +116,12 @@ bool predator_within(const glm::vec3& position, float reach, const Surroundings&
   return false;
 }
 
+// A fish's threat from one predator, 0 - 1: from 0 at the reaction distance (m, from the
+// predator's surface) linearly to 1 at its surface; `distance` (m) is from its centre.
+float threat_from(float distance, const Predator& p, float reaction) {
+  return std::clamp(1.0f - (distance - p.radius) / reaction, 0.0f, 1.0f);
+}
+
 }  // namespace
 
 glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& c, float* fast_start, float* weight) {
@@ -135,10 +141,8 @@ glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& 
   for (const Predator& p : s.predators) {
     const glm::vec3 away = fish.position - p.position;
     const float distance = glm::length(away);
-    // Threat grows linearly from 0 at the reaction distance (from the predator's surface) to
-    // 1 at its surface; a fish in its fast start responds to every predator within reach as if
-    // at its surface.
-    const float threat = std::clamp(1.0f - (distance - p.radius) / reaction, 0.0f, 1.0f);
+    // A fish in its fast start responds to every predator within reach as if at its surface.
+    const float threat = threat_from(distance, p, reaction);
     const float w = starting && distance - p.radius < reach ? 1.0f : threat;
     if (w <= 0.0f || distance <= 0.0f) continue;
     *weight = std::max(*weight, w);
@@ -200,7 +204,7 @@ glm::vec3 short_of_predators(const FishView& fish, const Surroundings& s, const 
     const glm::vec3 toward = p.position - fish.position;
     const float distance = glm::length(toward);
     if (distance <= 0.0f || reaction <= 0.0f) continue;
-    const float threat = std::clamp(1.0f - (distance - p.radius) / reaction, 0.0f, 1.0f);
+    const float threat = threat_from(distance, p, reaction);
     const glm::vec3 u = toward / distance;
     const float in = glm::dot(pull, u);
     if (in > 0.0f) pull -= (std::min(1.0f, 2.0f * threat) * in) * u;

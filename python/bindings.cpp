@@ -507,8 +507,8 @@ py::dict simulate(const SchoolParams& params, const py::object& frames_arg, cons
   {
     py::gil_scoped_release release;
     // Predators are absent during the warm-up. It is stepped in equal pieces of at most a step's
-    // 60 s (one piece up to 60 s: a warm-up of up to a minute is exactly one step(warmup)).
-    const int pieces = int(std::ceil(warmup / 60.0));
+    // kMaxStep (one piece up to that: a warm-up of up to a minute is exactly one step(warmup)).
+    const int pieces = int(std::ceil(warmup / shoal::kMaxStep));
     for (int k = 0; k < pieces; ++k) school.step(warmup / pieces);
     for (py::ssize_t k = 0; k < f; ++k) {
       if (k > 0) {
