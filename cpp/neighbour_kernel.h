@@ -63,16 +63,22 @@ struct NeighbourData {
   int exhaustive_contacts;
 };
 
-/// The least gap between two fish's body axes (L, of the fish that moves), kept as a
-/// constraint: a body is about 0.1 L wide, and the rest is room for one substep's turn.
-constexpr float kMinAxisClearance = 0.15f;
+/// The body the least-clearance constraint keeps clear, round each fish's axis: an elliptic
+/// cylinder as wide and as deep as a fusiform fish at its widest (L; the add-on's mesh, a
+/// mackerel's, is 0.11 L wide and 0.21 L deep at a third of its length), kept upright (its
+/// height along the world's up made square to the heading; banking is at most 17 degrees).
+constexpr float kBodyHalfWidth = 0.055f;
+constexpr float kBodyHalfHeight = 0.105f;
+/// Room kept between two such bodies besides (L, of the fish that moves): one substep's turn.
+/// Side by side the least gap between the axes is then 0.15 L, one above the other 0.25 L.
+constexpr float kClearanceRoom = 0.04f;
 
 /// Sums over the neighbours within perception range.
 struct NeighbourSums {
   float nearest_offset[3];   // m, toward the nearest neighbour
   float nearest_distance2;   // m^2, infinity if none
   float personal_space[3];   // sum of the pushes out of personal space, each of size <= 1
-  float separation[3];       // m, the move out of bodies closer than kMinAxisClearance now
+  float separation[3];       // m, the move out of bodies closer than the least clearance now
   float heading_sum[3];      // visible neighbours' headings
   float spring_sum[3];       // m, visible neighbours' f(r) = (|r| - D) r / |r|
   int visible;               // within the field of view

@@ -153,6 +153,23 @@ inline AxisGap axis_gap(const AxisPair& q, D4 rx, D4 ry, D4 rz) {
           (p2z + t * q.d2[2]) - (q.p1[2] + s * q.d1[2]), s};
 }
 
+// How far a fish's body reaches from its axis along the unit vector a, per unit of its length:
+// an upright ellipse of half-width w and half-height h (kBodyHalfWidth, kBodyHalfHeight), whose
+// support function is sqrt(w^2 (a . side)^2 + h^2 (a . up)^2). Its up is the world's z made
+// square to the heading: z - h_z h, of squared length 1 - h_z^2, so a . up = (a_z - h_z (a . h))
+// / sqrt(1 - h_z^2). For a square to the heading (a . side)^2 = 1 - (a . up)^2, which leaves
+// sqrt(w^2 + (h^2 - w^2) (a . up)^2). Where a closest point is an end of an axis, a need not be
+// square to it; (a . up)^2 is then kept to at most 1. A fish swimming straight up or down has
+// no up: it is taken as deep all round.
+inline F8 body_reach(F8 ax, F8 ay, F8 az, F8 hx, F8 hy, F8 hz) {
+  const F8 one = splat(1.0f);
+  const F8 level = one - hz * hz;
+  const F8 rise = az - hz * ((ax * hx + ay * hy) + az * hz);
+  const F8 up2 = select(level > splat(1e-6f), min(rise * rise / level, one), one);
+  const float w2 = kBodyHalfWidth * kBodyHalfWidth, h2 = kBodyHalfHeight * kBodyHalfHeight;
+  return sqrt(splat(w2) + splat(h2 - w2) * up2);
+}
+
 // Stage C over the candidates gathered: closest points, then the pushes, eight at a time, each
 // added to its fish's sum in list order. Empties the buffer.
 inline void contacts(Contacts& k, NeighbourSums* out) {
@@ -231,9 +248,18 @@ inline void contacts(Contacts& k, NeighbourSums* out) {
     // shortfall, straight away from the other (position-based dynamics, Mueller et al. 2007, one
     // Jacobi step: each fish's move is from the positions at the substep's start, so the order
     // the fish are taken in does not matter). The clearance is at most the collision distance,
-    // so every such pair is a candidate.
-    const F8 clearance = min(splat(kMinAxisClearance) * load(k.c[kCli] + q), personal);
-    const F8 shortfall = keep(g_now < clearance, splat(0.5f) * (clearance - g_now));
+    // so every such pair is a candidate. A body reaches kBodyHalfHeight at most: where no pair
+    // of the pack is closer than two such and the room (by a margin far above rounding), none
+    // is short of its clearance, which is most packs.
+    const F8 li = load(k.c[kCli] + q), lj = load(k.c[kCl] + q);
+    const F8 room = splat(kClearanceRoom) * li;
+    F8 shortfall = zero;
+    if (bits(g_now < splat(1.0001f * kBodyHalfHeight) * (li + lj) + room) != 0) {
+      const F8 jx = load(k.c[kChx] + q), jy = load(k.c[kChy] + q), jz = load(k.c[kChz] + q);
+      const F8 clearance =
+          min(body_reach(ax, ay, az, hx, hy, hz) * li + body_reach(ax, ay, az, jx, jy, jz) * lj + room, personal);
+      shortfall = keep(g_now < clearance, splat(0.5f) * (clearance - g_now));
+    }
     alignas(32) float move[3][kLanes];
     store(move[0], -ax * shortfall);
     store(move[1], -ay * shortfall);

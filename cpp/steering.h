@@ -12,7 +12,8 @@
 //   3. collision avoidance: push apart two bodies whose axes come within collision_distance
 //      (bodies are rods, so the gap is measured between the axes), and the nearest-neighbour
 //      spring a1 f(r_nearest) while it repels (closer than the optimal distance); bodies
-//      closer than kMinAxisClearance are also moved apart outright (neighbour_kernel.h);
+//      closer than the least clearance (two upright bodies' reach, neighbour_kernel.h) are
+//      also moved apart outright;
 //   4. velocity matching: the head-axis term beta d, turning toward the best heading;
 //   5. flock centring: the nearest-neighbour spring while it attracts, the schooling term
 //      a2 f averaged over the visible neighbours (an average, not the seed's plain sum, so that

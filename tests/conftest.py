@@ -42,6 +42,46 @@ def segment_distances(p1, q1, p2, q2):
     return np.linalg.norm(p1 + s[:, None] * d1 - p2 - t[:, None] * d2, axis=1)
 
 
+# The body a fish's straight axis carries (L): as wide and as deep as the add-on's mesh at its
+# widest (blender_addon/shoal_blender/fish_mesh.py), an elliptic cylinder the whole length.
+BODY_HALF_WIDTH, BODY_HALF_HEIGHT = 0.055, 0.105
+
+
+def body_overlaps(positions, orientations, lengths, samples=41):
+    """How far each pair of straight bodies within reach of each other is apart (L, of the pair's
+    mean; negative: by how much they overlap), by brute force: `samples` points along each axis,
+    the closest two, and the two bodies' elliptic cross-sections (upright as the orientations
+    say) in that direction."""
+    positions, orientations, lengths = (np.asarray(a, dtype=np.float64) for a in (positions, orientations, lengths))
+    w, x, y, z = orientations.T
+    forward = np.stack([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)], axis=1)
+    side = np.stack([2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)], axis=1)
+    up = np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], axis=1)
+    i, j = np.triu_indices(len(positions), 1)
+    # Only axes closer than the two bodies' depths can overlap: their centres within 0.7 + 0.7 L
+    # and those depths, and the axes themselves (exactly, segment_distances) within the depths.
+    reach = 2 * BODY_HALF_HEIGHT * np.maximum(lengths[i], lengths[j])
+    near = np.linalg.norm(positions[i] - positions[j], axis=1) < 1.4 * np.maximum(lengths[i], lengths[j]) + reach
+    i, j, reach = i[near], j[near], reach[near]
+    snout, tail = body_axes(positions, orientations, lengths)
+    near = segment_distances(snout[i], tail[i], snout[j], tail[j]) < reach
+    i, j = i[near], j[near]
+    if len(i) == 0:
+        return np.zeros(0)
+    along = 0.3 - np.linspace(0.0, 1.0, samples)  # snout to tail tip, L
+    points = positions[:, None] + (along[None, :, None] * lengths[:, None, None]) * forward[:, None]
+    apart = points[i][:, :, None] - points[j][:, None, :]
+    distance = np.linalg.norm(apart, axis=-1).reshape(len(i), -1)
+    closest = distance.argmin(axis=1)
+    gap = distance[np.arange(len(i)), closest]
+    u = apart.reshape(len(i), -1, 3)[np.arange(len(i)), closest] / gap[:, None]
+
+    def body_reach(k):
+        return lengths[k] * np.hypot(BODY_HALF_WIDTH * (u * side[k]).sum(1), BODY_HALF_HEIGHT * (u * up[k]).sum(1))
+
+    return (gap - body_reach(i) - body_reach(j)) / (0.5 * (lengths[i] + lengths[j]))
+
+
 def min_body_clearance(positions, orientations, lengths):
     """Smallest distance between two fish's body axes, in body lengths (of the pair's mean)."""
     positions, orientations, lengths = (np.asarray(a, dtype=np.float64) for a in (positions, orientations, lengths))

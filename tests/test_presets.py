@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import shoal
+from conftest import body_overlaps
 from shoal import metrics
 
 FPS = 24.0
@@ -218,6 +219,21 @@ def test_milling_keeps_half_to_one_body_length_between_neighbours(milling):
     assert failures(milling, spacing) == {}
 
 
+def deep_overlaps(tr):
+    """Pairs of bodies (conftest.body_overlaps) more than 0.02 L (a fifth of a body's width) into
+    each other, per fish and frame, once a second from 2 s on."""
+    frames = range(2 * int(FPS), tr.frames, int(FPS))
+    return sum(int((body_overlaps(tr.positions[f], tr.orientations[f], tr.body_lengths, samples=21) < -0.02).sum())
+               for f in frames) / (len(frames) * tr.count)
+
+
+def test_milling_bodies_keep_clear_of_each_other(milling):
+    # A body is twice as deep as it is wide. Measured (every sixth frame): no two bodies overlap at
+    # all (at least 0.001 L apart); when the least clearance was 0.15 L round the axis, fish one
+    # above the other were 0.0033 - 0.0083 such pairs a fish and frame.
+    assert failures(milling, lambda tr: deep_overlaps(tr) or None) == {}
+
+
 # --------------------------------------------------------------------------------------------
 # swarming: P < 0.35 and M < 0.35, and still one cohesive group. Measured: 40 of 40 runs in the
 # state from the first frame, in it for 99.8 - 100 % of the 60 s (P, the sum of 100 random
@@ -342,6 +358,15 @@ def test_bait_ball_without_a_predator_is_a_loose_aggregation(bait_ball_alone):
         return f"a fish {far:.1f} L from the centre" if far >= 4 * tr.count ** (1 / 3) else None
 
     assert failures(bait_ball_alone, check) == {}
+
+
+def test_bait_ball_bodies_keep_clear_of_each_other(bait_ball_alone, bait_ball):
+    # Measured (every sixth frame), deep overlaps a fish and frame: with no predator 0 - 0.0006
+    # (0.003 - 0.011 when the least clearance was 0.15 L round the axis); with one holding the
+    # school in a tight ball 0.001 - 0.009, the fish pressed together (0.08 - 0.22 before).
+    alone = {key: deep_overlaps(tr) for key, tr in bait_ball_alone.items()}
+    balled = {key: deep_overlaps(tr) for key, (tr, _, _) in bait_ball.items()}
+    assert max(alone.values()) <= 0.002 and max(balled.values()) <= 0.02, (alone, balled)
 
 
 def test_bait_ball_balls_while_the_predator_is_about(bait_ball):

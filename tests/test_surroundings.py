@@ -224,16 +224,20 @@ def test_school_stays_in_a_tank():
 
 # --- predators -------------------------------------------------------------------------------
 
-@pytest.fixture(scope="module")
-def attack():
+def overtaking_attack(seed):
     """A predator (radius 0.15 m, 6 L/s) overtaking a 150-fish school from behind, straight
     through it, then swimming on."""
     frames = FPS * 30
     t = np.arange(frames) / FPS
     path = np.stack([-3.0 + 1.2 * t, 0 * t, 0 * t], axis=1).astype(np.float32)
-    params = shoal.SchoolParams(count=150, seed=3)
+    params = shoal.SchoolParams(count=150, seed=seed)
     traj = shoal.simulate(params, frames, predators=[shoal.Predator(path, radius=0.15)], warmup=2.0)
     return params, traj, path
+
+
+@pytest.fixture(scope="module")
+def attack():
+    return overtaking_attack(3)
 
 
 def test_no_fish_comes_closer_than_the_minimum_approach(attack):
@@ -242,36 +246,47 @@ def test_no_fish_comes_closer_than_the_minimum_approach(attack):
     assert (surface / traj.body_lengths).min() >= params.min_approach * (1 - 1e-4)
 
 
-def test_fleeing_fish_head_away_from_the_threat(attack):
-    params, traj, path = attack
-    v = traj.velocities
+def escape_bearings(params, traj, path):
+    """Per fish-frame: whether the fish has had 0.2 s to react to the predator (C-start 5 - 10 ms
+    + turn), how long it has been within reach (frames), the threat there, and its bearing from
+    the predator (degrees, 180: straight away)."""
     surface = np.linalg.norm(traj.positions - path[:, None, :], axis=2) - 0.15
     threatened = surface < params.predator_reaction_distance * traj.body_lengths
     exposed = np.zeros_like(threatened, dtype=int)
     for f in range(1, traj.frames):
         exposed[f] = np.where(threatened[f], exposed[f - 1] + 1, 0)
-    reacted = exposed >= 5  # 0.2 s after the threat came within reach (C-start 5 - 10 ms + turn)
+    v = traj.velocities
     to_threat = path[:, None, :] - traj.positions
     cos = (v * to_threat).sum(axis=2) / np.linalg.norm(v, axis=2) / np.linalg.norm(to_threat, axis=2)
-    bearing = np.degrees(np.arccos(np.clip(cos, -1, 1)))
+    threat = 1 - surface / (params.predator_reaction_distance * traj.body_lengths)
+    return threatened, exposed, threat, np.degrees(np.arccos(np.clip(cos, -1, 1)))
+
+
+def test_fleeing_fish_head_away_from_the_threat():
     # Domenici & Blake 1993: escapes cluster between 90 and 180 degrees away from the threat.
     # The escape is the response, its first second; a fish that has got away keeps its
     # distance at the edge of its reaction range, drifting in and out of it with its school
     # (the vacuole round a predator, Pitcher & Wyche 1983), and that drift is no escape.
-    # Measured: in the first second 95 % of the fish within 3 L of the surface (threat 0.25
-    # or more) head 90 - 180 degrees away, median 168 (128 fish-frames: the C-starts take the
-    # fish within 1.5 L out of those 3 L within a few frames); over the whole exposure 84 %.
-    threat = 1 - surface / (params.predator_reaction_distance * traj.body_lengths)
-    escaping = reacted & (exposed < FPS) & (threat >= 0.25)
-    assert escaping.sum() > 100
-    assert np.mean(bearing[escaping] >= 90) > 0.9
-    assert 120 < np.median(bearing[escaping]) < 180
-    assert np.mean(bearing[reacted & (threat >= 0.25)] >= 90) > 0.8
-    speeds = np.linalg.norm(v, axis=2) / traj.body_lengths
-    assert speeds[reacted].mean() > speeds[~threatened].mean() * 1.3  # startled: faster
-    assert speeds.max() <= 20.0
-    # ... and so the tail beats faster, through Sw: f = U / (Sw l).
-    assert traj.tail_beat_frequency[reacted].mean() > traj.tail_beat_frequency[~threatened].mean() * 1.3
+    # Eight schools, as how many fish the predator comes near varies from school to school (11 -
+    # 216 fish-frames within 3 L in their first second). Measured: all of those fish-frames
+    # head 90 - 180 degrees away, median 164; over the whole exposure 96 % (one school 78 %).
+    first_second, exposure = [], []
+    for seed in range(1, 9):
+        params, traj, path = overtaking_attack(seed)
+        threatened, exposed, threat, bearing = escape_bearings(params, traj, path)
+        reacted = exposed >= 5
+        first_second.append(bearing[reacted & (exposed < FPS) & (threat >= 0.25)])
+        exposure.append(bearing[reacted & (threat >= 0.25)])
+        speeds = np.linalg.norm(traj.velocities, axis=2) / traj.body_lengths
+        assert speeds[reacted].mean() > speeds[~threatened].mean() * 1.3  # startled: faster
+        assert speeds.max() <= 20.0
+        # ... and so the tail beats faster, through Sw: f = U / (Sw l).
+        assert traj.tail_beat_frequency[reacted].mean() > traj.tail_beat_frequency[~threatened].mean() * 1.3
+    escaping, exposed_bearings = np.concatenate(first_second), np.concatenate(exposure)
+    assert len(escaping) > 500
+    assert np.mean(escaping >= 90) > 0.9
+    assert 120 < np.median(escaping) < 180
+    assert np.mean(exposed_bearings >= 90) > 0.9
 
 
 def test_fountain_effect_and_reforming(attack):
