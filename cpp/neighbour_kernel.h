@@ -65,8 +65,10 @@ struct NeighbourData {
 
 /// The body the least-clearance constraint keeps clear, round each fish's axis: an elliptic
 /// cylinder as wide and as deep as a fusiform fish at its widest (L; the add-on's mesh, a
-/// mackerel's, is 0.11 L wide and 0.21 L deep at a third of its length), kept upright (its
-/// height along the world's up made square to the heading; banking is at most 17 degrees).
+/// mackerel's, is 0.11 L wide and 0.21 L deep at a third of its length), kept upright: its
+/// height along the world's up made square to the heading. (The bank into a turn, at most
+/// max_bank, 0.3 rad by default, is left out: tilted that far the ellipse reaches at most
+/// 0.015 L further in some direction, within the room.)
 constexpr float kBodyHalfWidth = 0.055f;
 constexpr float kBodyHalfHeight = 0.105f;
 /// Room kept between two such bodies besides (L, of the fish that moves): one substep's turn.
