@@ -20,6 +20,8 @@ Coefficients make_coefficients(const SchoolParams& p) {
   c.avoidance = float(p.avoidance);
   c.optimal_distance = float(p.optimal_distance);
   c.collision_distance = float(p.collision_distance);
+  c.body_half_width = float(0.5 * p.body_width);
+  c.body_half_height = float(0.5 * p.body_depth);
   c.perception_radius = float(p.perception_radius);
   c.cos_half_view = float(std::cos(0.5 * p.field_of_view * kDegree));
   c.max_acceleration = float(p.max_acceleration);

@@ -17,6 +17,8 @@ struct Coefficients {
   float avoidance;            // 1/s^2
   float optimal_distance;     // L
   float collision_distance;   // L, gap between body axes where fish start to push apart
+  float body_half_width;      // L, of the body the least clearance keeps clear
+  float body_half_height;     // L
   float perception_radius;    // L
   float cos_half_view;        // cosine of half the field of view
   float max_acceleration;     // L/s^2

@@ -57,22 +57,22 @@ struct NeighbourData {
   float perception_radius;   // L
   float optimal_distance;    // L
   float collision_distance;  // L
+  float body_half_width;     // L, of the body the least clearance keeps clear
+  float body_half_height;    // L
   float cos_half_view;       // cosine of half the field of view
   /// 1: skip the exact early-outs of the personal-space test (for testing that they change
   /// nothing); 0 in normal use.
   int exhaustive_contacts;
 };
 
-/// The body the least-clearance constraint keeps clear, round each fish's axis: an elliptic
-/// cylinder as wide and as deep as a fusiform fish at its widest (L; the add-on's mesh, a
-/// mackerel's, is 0.11 L wide and 0.21 L deep at a third of its length), kept upright: its
-/// height along the world's up made square to the heading. (The bank into a turn, at most
-/// max_bank, 0.3 rad by default, is left out: tilted that far the ellipse reaches at most
-/// 0.015 L further in some direction, within the room.)
-constexpr float kBodyHalfWidth = 0.055f;
-constexpr float kBodyHalfHeight = 0.105f;
-/// Room kept between two such bodies besides (L, of the fish that moves): one substep's turn.
-/// Side by side the least gap between the axes is then 0.15 L, one above the other 0.25 L.
+/// The least-clearance constraint keeps each fish's body clear round its axis: an elliptic
+/// cylinder as wide and as deep as the fish at its widest (body_width, body_depth; the add-on's
+/// mesh, a mackerel's, is 0.11 L wide and 0.21 L deep at a third of its length, the defaults),
+/// kept upright: its height along the world's up made square to the heading. (The bank into a
+/// turn, at most max_bank, 0.3 rad by default, is left out: tilted that far the default ellipse
+/// reaches at most 0.015 L further in some direction, within the room.) Room kept between two
+/// such bodies besides (L, of the fish that moves): one substep's turn. With the defaults the
+/// least gap between two axes side by side is 0.15 L, one above the other 0.25 L.
 constexpr float kClearanceRoom = 0.04f;
 
 /// Sums over the neighbours within perception range.

@@ -154,25 +154,24 @@ inline AxisGap axis_gap(const AxisPair& q, D4 rx, D4 ry, D4 rz) {
 }
 
 // How far a fish's body reaches from its axis along the unit vector a, per unit of its length:
-// an upright ellipse of half-width w and half-height h (kBodyHalfWidth, kBodyHalfHeight), whose
+// an upright ellipse of half-width w and half-height h (body_width / 2, body_depth / 2), whose
 // support function is sqrt(w^2 (a . side)^2 + h^2 (a . up)^2). Its up is the world's z made
 // square to the heading: z - h_z h, of squared length 1 - h_z^2, so a . up = (a_z - h_z (a . h))
 // / sqrt(1 - h_z^2). For a square to the heading (a . side)^2 = 1 - (a . up)^2, which leaves
 // sqrt(w^2 + (h^2 - w^2) (a . up)^2). Where a closest point is an end of an axis, a need not be
 // square to it; (a . up)^2 is then kept to at most 1. A fish swimming straight up or down has
 // no up: it is taken as deep all round.
-inline F8 body_reach(F8 ax, F8 ay, F8 az, F8 hx, F8 hy, F8 hz) {
+inline F8 body_reach(F8 ax, F8 ay, F8 az, F8 hx, F8 hy, F8 hz, float w, float h) {
   const F8 one = splat(1.0f);
   const F8 level = one - hz * hz;
   const F8 rise = az - hz * ((ax * hx + ay * hy) + az * hz);
   const F8 up2 = select(level > splat(1e-6f), min(rise * rise / level, one), one);
-  const float w2 = kBodyHalfWidth * kBodyHalfWidth, h2 = kBodyHalfHeight * kBodyHalfHeight;
-  return sqrt(splat(w2) + splat(h2 - w2) * up2);
+  return sqrt(splat(w * w) + splat(h * h - w * w) * up2);
 }
 
 // Stage C over the candidates gathered: closest points, then the pushes, eight at a time, each
 // added to its fish's sum in list order. Empties the buffer.
-inline void contacts(Contacts& k, NeighbourSums* out) {
+inline void contacts(Contacts& k, const NeighbourData& data, NeighbourSums* out) {
   const int n = k.n;
   if (n == 0) return;
   const int padded = (n + kLanes - 1) / kLanes * kLanes;
@@ -213,6 +212,8 @@ inline void contacts(Contacts& k, NeighbourSums* out) {
   // neighbour closing in before it arrives. (Taking the minimum keeps the push continuous in
   // the state, which a switch between the two would not.)
   const F8 one = splat(1.0f), zero = splat(0.0f);
+  const float half_width = data.body_half_width, half_height = data.body_half_height;
+  const float widest = half_width > half_height ? half_width : half_height;
   alignas(32) float term[3][kLanes];
   for (int q = 0; q < padded; q += kLanes) {
     const F8 personal = load(k.c[kCpersonal] + q);
@@ -248,16 +249,18 @@ inline void contacts(Contacts& k, NeighbourSums* out) {
     // shortfall, straight away from the other (position-based dynamics, Mueller et al. 2007, one
     // Jacobi step: each fish's move is from the positions at the substep's start, so the order
     // the fish are taken in does not matter). The clearance is at most the collision distance,
-    // so every such pair is a candidate. A body reaches kBodyHalfHeight at most: where no pair
-    // of the pack is closer than two such and the room (by a margin far above rounding), none
-    // is short of its clearance, which is most packs.
+    // so every such pair is a candidate. A body reaches the larger of its half-width and
+    // half-height at most: where no pair of the pack is closer than two such and the room (by a
+    // margin far above rounding), none is short of its clearance, which is most packs.
     const F8 li = load(k.c[kCli] + q), lj = load(k.c[kCl] + q);
     const F8 room = splat(kClearanceRoom) * li;
     F8 shortfall = zero;
-    if (bits(g_now < splat(1.0001f * kBodyHalfHeight) * (li + lj) + room) != 0) {
+    if (bits(g_now < splat(1.0001f * widest) * (li + lj) + room) != 0) {
       const F8 jx = load(k.c[kChx] + q), jy = load(k.c[kChy] + q), jz = load(k.c[kChz] + q);
       const F8 clearance =
-          min(body_reach(ax, ay, az, hx, hy, hz) * li + body_reach(ax, ay, az, jx, jy, jz) * lj + room, personal);
+          min(body_reach(ax, ay, az, hx, hy, hz, half_width, half_height) * li +
+                  body_reach(ax, ay, az, jx, jy, jz, half_width, half_height) * lj + room,
+              personal);
       shortfall = keep(g_now < clearance, splat(0.5f) * (clearance - g_now));
     }
     alignas(32) float move[3][kLanes];
@@ -278,7 +281,7 @@ inline void contacts(Contacts& k, NeighbourSums* out) {
 inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, int n, LaneSums& sums, int owner,
                          NeighbourSums* out) {
   Contacts& k = b.contacts;
-  if (k.n + n + kLanes > kContactCapacity) contacts(k, out);  // room for every entry
+  if (k.n + n + kLanes > kContactCapacity) contacts(k, data, out);  // room for every entry
   const F8 zero = splat(0.0f);
   const F8 px = splat(f.p[0]), py = splat(f.p[1]), pz = splat(f.p[2]);
   const F8 hix = splat(f.h[0]), hiy = splat(f.h[1]), hiz = splat(f.h[2]);
@@ -535,7 +538,7 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, Neighb
     } else {
       sense_one(data, f, b, sums, s - begin, out);
     }
-    if ((s - begin) % kGroup == kGroup - 1) contacts(b.contacts, out);
+    if ((s - begin) % kGroup == kGroup - 1) contacts(b.contacts, data, out);
 
     for (int a = 0; a < 3; ++a) {
       o.heading_sum[a] = lane_sum(sums.heading[a]);
@@ -561,7 +564,7 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, Neighb
     for (int a = 0; a < 3; ++a) o.nearest_offset[a] = any ? nearest[kRecordX + a] - f.p[a] : 0.0f;
     o.visible = sums.visible;
   }
-  contacts(b.contacts, out);
+  contacts(b.contacts, data, out);
 }
 
 }  // namespace

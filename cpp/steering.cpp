@@ -14,7 +14,7 @@ void Snapshot::resize(int n) {
 void sense_neighbours(const Snapshot& s, const UniformGrid& grid, const Coefficients& c, int begin, int end,
                       NeighbourSums* out, const NeighbourListView& lists) {
   const NeighbourData data{s.x.data(), s.y.data(), s.z.data(), s.record.data(), grid.view(), lists,
-                           c.perception_radius, c.optimal_distance, c.collision_distance, c.cos_half_view,
+                           c.perception_radius, c.optimal_distance, c.collision_distance, c.body_half_width, c.body_half_height, c.cos_half_view,
                            contact_early_outs() ? 0 : 1};
   kernels().sense_neighbours(data, begin, end, out);
 }

@@ -47,11 +47,11 @@ def segment_distances(p1, q1, p2, q2):
 BODY_HALF_WIDTH, BODY_HALF_HEIGHT = 0.055, 0.105
 
 
-def body_overlaps(positions, orientations, lengths, samples=41):
+def body_overlaps(positions, orientations, lengths, samples=41, width=2 * BODY_HALF_WIDTH, depth=2 * BODY_HALF_HEIGHT):
     """How far each pair of straight bodies within reach of each other is apart (L, of the pair's
     mean; negative: by how much they overlap), by brute force: `samples` points along each axis,
-    the closest two, and the two bodies' elliptic cross-sections (upright as the orientations
-    say) in that direction."""
+    the closest two, and the two bodies' elliptic cross-sections, `width` x `depth` (L, upright
+    as the orientations say), in that direction."""
     positions, orientations, lengths = (np.asarray(a, dtype=np.float64) for a in (positions, orientations, lengths))
     w, x, y, z = orientations.T
     forward = np.stack([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)], axis=1)
@@ -60,7 +60,7 @@ def body_overlaps(positions, orientations, lengths, samples=41):
     i, j = np.triu_indices(len(positions), 1)
     # Only axes closer than the two bodies' depths can overlap: their centres within 0.7 + 0.7 L
     # and those depths, and the axes themselves (exactly, segment_distances) within the depths.
-    reach = 2 * BODY_HALF_HEIGHT * np.maximum(lengths[i], lengths[j])
+    reach = max(width, depth) * np.maximum(lengths[i], lengths[j])
     near = np.linalg.norm(positions[i] - positions[j], axis=1) < 1.4 * np.maximum(lengths[i], lengths[j]) + reach
     i, j, reach = i[near], j[near], reach[near]
     snout, tail = body_axes(positions, orientations, lengths)
@@ -77,7 +77,7 @@ def body_overlaps(positions, orientations, lengths, samples=41):
     u = apart.reshape(len(i), -1, 3)[np.arange(len(i)), closest] / gap[:, None]
 
     def body_reach(k):
-        return lengths[k] * np.hypot(BODY_HALF_WIDTH * (u * side[k]).sum(1), BODY_HALF_HEIGHT * (u * up[k]).sum(1))
+        return lengths[k] * np.hypot(width / 2 * (u * side[k]).sum(1), depth / 2 * (u * up[k]).sum(1))
 
     return (gap - body_reach(i) - body_reach(j)) / (0.5 * (lengths[i] + lengths[j]))
 

@@ -11,9 +11,8 @@ import numpy as np
 
 TWO_PI = 2.0 * np.pi
 TURNING_SPEED_FLOOR = 0.05  # L/s
-# The body the least clearance keeps clear round each axis, and the room between two (L,
-# cpp/neighbour_kernel.h).
-BODY_HALF_WIDTH, BODY_HALF_HEIGHT, CLEARANCE_ROOM = 0.055, 0.105, 0.04
+# The room the least clearance keeps between two bodies besides (L, cpp/neighbour_kernel.h).
+CLEARANCE_ROOM = 0.04
 
 
 # --- counter-based random numbers (cpp/random.h) ------------------------------------------
@@ -198,24 +197,25 @@ def short_of_predators(x, lengths, pull, predators, p):
     return pull
 
 
-def body_reach(a, h):
-    """How far an upright elliptic body round the axis h reaches along the unit vector a (per
-    unit length): the support function sqrt(w^2 (a . side)^2 + h^2 (a . up)^2), up the world's z
-    made square to h (a fish swimming straight up or down as deep all round)."""
+def body_reach(a, h, p):
+    """How far an upright elliptic body (p.body_width x p.body_depth) round the axis h reaches
+    along the unit vector a (per unit length): the support function sqrt(w^2 (a . side)^2 +
+    h^2 (a . up)^2), up the world's z made square to h (a fish swimming straight up or down as
+    deep all round)."""
     up = np.array([0.0, 0.0, 1.0]) - h[..., 2:3] * h
     level = np.linalg.norm(up, axis=-1)
     up_part = np.divide((a * up).sum(axis=-1), level, out=np.ones(np.broadcast_shapes(a.shape, h.shape)[:-1]),
                         where=level**2 > 1e-6)
     up2 = np.minimum(up_part**2, 1.0)
-    return np.sqrt(BODY_HALF_WIDTH**2 * (1 - up2) + BODY_HALF_HEIGHT**2 * up2)
+    return np.sqrt((p.body_width / 2) ** 2 * (1 - up2) + (p.body_depth / 2) ** 2 * up2)
 
 
 def separation(x, heading, lengths, p):
     """Each fish's move out of bodies closer than the least clearance now (m): half the shortfall
     of each such pair, straight away from the other fish (cpp/neighbour_kernel_impl.h)."""
     *_, sensed, _, g_now, away = pair_geometry(x, heading, lengths, p)
-    clearance = (body_reach(away, heading[:, None, :]) * lengths[:, None] +
-                 body_reach(away, heading[None, :, :]) * lengths[None, :] + CLEARANCE_ROOM * lengths[:, None])
+    clearance = (body_reach(away, heading[:, None, :], p) * lengths[:, None] +
+                 body_reach(away, heading[None, :, :], p) * lengths[None, :] + CLEARANCE_ROOM * lengths[:, None])
     clearance = np.minimum(clearance, p.collision_distance * lengths[:, None])
     shortfall = np.where(sensed & (g_now < clearance), 0.5 * (clearance - g_now), 0.0)
     return -(away * shortfall[:, :, None]).sum(axis=1)

@@ -52,6 +52,11 @@ def run(name, count, seed, frames, predators=()):
     return shoal.simulate(shoal.preset(name, count=count, seed=seed), frames, FPS, predators=predators)
 
 
+def run_with(name, seed, **overrides):
+    """100 fish of a preset, with overrides, for MILLING_FRAMES."""
+    return shoal.simulate(shoal.preset(name, count=100, seed=seed, **overrides), MILLING_FRAMES, FPS)
+
+
 def failures(runs, check):
     """{key: reason} for every run that ``check`` (returning None or a reason) fails."""
     out = {}
@@ -219,12 +224,13 @@ def test_milling_keeps_half_to_one_body_length_between_neighbours(milling):
     assert failures(milling, spacing) == {}
 
 
-def deep_overlaps(tr):
-    """Pairs of bodies (conftest.body_overlaps) more than 0.02 L (a fifth of a body's width) into
-    each other, per fish and frame, once a second from 2 s on."""
+def deep_overlaps(tr, **body):
+    """Pairs of bodies (conftest.body_overlaps, the mesh's or `body`'s width and depth) more than
+    0.02 L (a fifth of the mesh's width) into each other, per fish and frame, once a second from
+    2 s on."""
     frames = range(2 * int(FPS), tr.frames, int(FPS))
-    return sum(int((body_overlaps(tr.positions[f], tr.orientations[f], tr.body_lengths, samples=21) < -0.02).sum())
-               for f in frames) / (len(frames) * tr.count)
+    return sum(int((body_overlaps(tr.positions[f], tr.orientations[f], tr.body_lengths, samples=21, **body)
+                    < -0.02).sum()) for f in frames) / (len(frames) * tr.count)
 
 
 def test_milling_bodies_keep_clear_of_each_other(milling):
@@ -232,6 +238,19 @@ def test_milling_bodies_keep_clear_of_each_other(milling):
     # all (at least 0.001 L apart); when the least clearance was 0.15 L round the axis, fish one
     # above the other were 0.0033 - 0.0083 such pairs a fish and frame.
     assert failures(milling, lambda tr: deep_overlaps(tr) or None) == {}
+
+
+@pytest.mark.parametrize("body", [dict(width=0.11, depth=0.4), dict(width=0.3, depth=0.06)],
+                         ids=["deep-bodied", "flat"])
+def test_a_mill_of_other_body_shapes_keeps_them_clear(body):
+    # A spadefish is about 0.4 L deep, a ray far wider than deep: the clearance is the declared
+    # body's. Measured (seeds 0 - 2): deep-bodied 0.0009 - 0.0032 deep overlaps a fish and frame,
+    # flat none; the default body's school, judged as these shapes, 0.031 - 0.042 and
+    # 0.010 - 0.014.
+    for seed in (0, 1):
+        declared = run_with("milling", seed, body_width=body["width"], body_depth=body["depth"])
+        assert deep_overlaps(declared, **body) <= 0.008
+        assert deep_overlaps(run_with("milling", seed), **body) >= 0.006
 
 
 # --------------------------------------------------------------------------------------------
