@@ -104,9 +104,9 @@ enum class BoundaryShape : int { kNone = 0, kBox = 1, kSphere = 2 };
   X(collision_distance, REAL, 0.5, 0.01, 5.0, "L",                                               \
     "personal space: two fish push apart when their body axes come this close")                  \
   X(body_width, REAL, 0.11, 0.01, 1.0, "L",                                                      \
-    "the fish's width at its widest: bodies closer than their width and depth are moved apart")  \
+    "width of a fish at its widest, fins left out: fish are kept apart as bodies this wide")     \
   X(body_depth, REAL, 0.21, 0.01, 1.0, "L",                                                      \
-    "the fish's depth (back to belly) at its widest: see body_width")                            \
+    "depth of a fish, back to belly, fins left out: fish are kept apart as bodies this deep")    \
   X(perception_radius, REAL, 1.5, 0.1, 20.0, "L", "how far a fish notices its neighbours")         \
   X(field_of_view, REAL, 270.0, 0.0, 360.0, "deg",                                               \
     "visual field; the rest is a blind sector behind (the lateral line still senses it)")        \
