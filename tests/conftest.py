@@ -19,12 +19,19 @@ def settled():
     return school
 
 
+def body_frames(orientations):
+    """Each fish's forward (local +X), left (+Y) and up (+Z) in the world, from its unit
+    quaternion (w, x, y, z): the rotation matrix's columns."""
+    w, x, y, z = np.asarray(orientations, dtype=np.float64).T
+    forward = np.stack([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)], axis=1)
+    left = np.stack([2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)], axis=1)
+    up = np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], axis=1)
+    return forward, left, up
+
+
 def body_axes(positions, orientations, lengths):
     """Each fish's straight body axis, snout (+0.3 l along local +X) and tail tip (-0.7 l)."""
-    w, u = orientations[:, :1], orientations[:, 1:]
-    x_axis = np.broadcast_to(np.array([1.0, 0.0, 0.0]), u.shape)
-    t = 2 * np.cross(u, x_axis)
-    forward = x_axis + w * t + np.cross(u, t)
+    forward, _, _ = body_frames(orientations)
     return positions + 0.3 * lengths[:, None] * forward, positions - 0.7 * lengths[:, None] * forward
 
 
@@ -53,10 +60,7 @@ def body_overlaps(positions, orientations, lengths, samples=41, width=2 * BODY_H
     the closest two, and the two bodies' elliptic cross-sections, `width` x `depth` (L, upright
     as the orientations say), in that direction."""
     positions, orientations, lengths = (np.asarray(a, dtype=np.float64) for a in (positions, orientations, lengths))
-    w, x, y, z = orientations.T
-    forward = np.stack([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)], axis=1)
-    side = np.stack([2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)], axis=1)
-    up = np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], axis=1)
+    forward, side, up = body_frames(orientations)
     i, j = np.triu_indices(len(positions), 1)
     # Only axes closer than the two bodies' depths can overlap: their centres within 0.7 + 0.7 L
     # and those depths, and the axes themselves (exactly, segment_distances) within the depths.

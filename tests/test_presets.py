@@ -48,13 +48,8 @@ def centre_L(tr, frames=slice(None)):
     return np.linalg.norm(x.mean(axis=1), axis=-1)
 
 
-def run(name, count, seed, frames, predators=()):
-    return shoal.simulate(shoal.preset(name, count=count, seed=seed), frames, FPS, predators=predators)
-
-
-def run_with(name, seed, **overrides):
-    """100 fish of a preset, with overrides, for MILLING_FRAMES."""
-    return shoal.simulate(shoal.preset(name, count=100, seed=seed, **overrides), MILLING_FRAMES, FPS)
+def run(name, count, seed, frames, predators=(), **overrides):
+    return shoal.simulate(shoal.preset(name, count=count, seed=seed, **overrides), frames, FPS, predators=predators)
 
 
 def failures(runs, check):
@@ -248,9 +243,9 @@ def test_a_mill_of_other_body_shapes_keeps_them_clear(body):
     # flat none; the default body's school, judged as these shapes, 0.031 - 0.042 and
     # 0.010 - 0.014.
     for seed in (0, 1):
-        declared = run_with("milling", seed, body_width=body["width"], body_depth=body["depth"])
+        declared = run("milling", 100, seed, MILLING_FRAMES, body_width=body["width"], body_depth=body["depth"])
         assert deep_overlaps(declared, **body) <= 0.008
-        assert deep_overlaps(run_with("milling", seed), **body) >= 0.006
+        assert deep_overlaps(run("milling", 100, seed, MILLING_FRAMES), **body) >= 0.006
 
 
 # --------------------------------------------------------------------------------------------
