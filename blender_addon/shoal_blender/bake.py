@@ -96,6 +96,17 @@ BYTES_PER_FISH = 150_000
 MAX_THREADS = 1024
 
 
+def _declared(request, name):
+    """A positive number the request gives for ``name`` (else the core's default), or None: what
+    the core makes of anything else, it says when the school is made."""
+    value = request.params.get(name, next((f.default for f in properties.FIELDS if f.name == name), None))
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        return None
+    return value if value > 0.0 and np.isfinite(value) else None
+
+
 def validate(request):
     """Raise ValueError naming the first setting that cannot be baked; else return warnings (a
     list of lines) about settings that can, but look wrong."""
@@ -127,7 +138,9 @@ def validate(request):
         if obj.get(TAG) is not None:
             raise ValueError("body_object %r belongs to a baked school; pick a mesh of your own"
                              % obj.name)
-        warnings += fish_mesh.check_body_object(obj, bpy.context.evaluated_depsgraph_get())
+        warnings += fish_mesh.check_body_object(obj, bpy.context.evaluated_depsgraph_get(),
+                                                width=_declared(request, "body_width"),
+                                                depth=_declared(request, "body_depth"))
     if not (isinstance(request.threads, int) and 0 <= request.threads <= MAX_THREADS):
         raise ValueError("threads must be in [0, %d] (0: as many as Blender renders with), "
                          "got %r" % (MAX_THREADS, request.threads))

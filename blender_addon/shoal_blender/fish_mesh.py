@@ -130,10 +130,18 @@ def _turned_and_scaled(obj):
     return obj.matrix_world.to_3x3().to_4x4()
 
 
-def check_body_object(obj, depsgraph):
+# How much wider or deeper than the declared body (body_width, body_depth) a custom body's
+# bounding box may be before a warning says so: fins make the box larger than the body (the
+# MESH body's is 1.24 times its depth).
+BODY_SIZE_SLACK = 1.5
+
+
+def check_body_object(obj, depsgraph, width=None, depth=None):
     """ValueError naming ``obj`` if it cannot be a body as it looks in the scene (its modifiers
     applied, turned and scaled as it is); else warnings (a list of lines): one if its longest
-    side is not along X, the way the snout must point. Makes nothing."""
+    side is not along X, the way the snout must point; else one for each of its width and depth
+    (body lengths, its bounding box) that is BODY_SIZE_SLACK times the ``width`` or ``depth``
+    (body lengths) the fish are kept apart by, or more. Makes nothing."""
     evaluated = obj.evaluated_get(depsgraph)
     mesh = evaluated.to_mesh()
     try:
@@ -146,7 +154,15 @@ def check_body_object(obj, depsgraph):
         return ["the body object '%s' is longer along %s (%.3g) than along X (%.3g): a body's "
                 "snout points along +X, its back along +Z" % (obj.name, "Y" if size[1] > size[2] else "Z",
                                                                max(size[1], size[2]), size[0])]
-    return []
+    warnings = []
+    for label, name, extent, declared in (("wide", "body_width", size[1], width),
+                                          ("deep", "body_depth", size[2], depth)):
+        if declared is not None and extent / size[0] >= BODY_SIZE_SLACK * declared:
+            warnings.append("the body object '%s' is %.2g body lengths %s (its bounding box), but the fish are "
+                            "kept apart as bodies %.2g %s (%s): theirs may pass through each other; set %s "
+                            "to the body's, fins left out" % (obj.name, extent / size[0], label, declared, label,
+                                                               name, name))
+    return warnings
 
 
 def fitted_copy(obj, depsgraph, name, snout_offset):

@@ -185,6 +185,22 @@ def test_a_custom_body_is_taken_as_it_looks_in_the_scene(core, scene, addon):
     assert bake_module.validate(request) == [warning]
 
 
+def test_a_custom_body_deeper_than_the_fish_are_kept_apart_by_is_said(core, scene, addon):
+    """A body 0.6 L deep (an angelfish's, say) baked with body_depth at its 0.21 L default: the
+    bake says the fish may pass through each other, and which setting to change; set to 0.6 it
+    says nothing."""
+    user = helpers.mesh_object("Angel", [((-0.5, -0.05, -0.3), (0.5, 0.05, 0.3))])
+    bake_module = importlib.import_module(addon.__name__ + ".bake")
+    request = bake_module.BakeRequest({"count": 2}, 1, 3, 24.0, body='OBJECT', body_object=user.name)
+    (warning,) = bake_module.validate(request)
+    assert "'Angel' is 0.6 body lengths deep" in warning and "bodies 0.21 deep (body_depth)" in warning, warning
+    request.params["body_depth"] = 0.6
+    assert bake_module.validate(request) == []
+    request.params["body_width"] = 0.05  # the box is 0.1 wide: twice that
+    (warning,) = bake_module.validate(request)
+    assert "0.1 body lengths wide" in warning and "bodies 0.05 wide (body_width)" in warning, warning
+
+
 def test_save_reopen_bake_again_clear(core, scene, tmp_path):
     before = helpers.snapshot()
     bake()
