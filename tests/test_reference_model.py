@@ -22,6 +22,9 @@ SCENARIOS = {
     "box": dict(count=50, seed=5, boundary="box", boundary_size=(0.6, 0.5, 0.4), boundary_margin=1.5),
     "sphere": dict(count=50, seed=6, boundary="sphere", boundary_size=(0.5, 1, 1), field_of_view=200.0),
     "budget": dict(count=70, seed=8, max_acceleration=1.0, wander=2.0, body_length_spread=0.3),
+    # Bodies 0.3 L wide and 0.6 L deep, pressed together: the least clearance moves many.
+    "deep bodies": dict(count=90, seed=9, optimal_distance=0.4, collision_distance=0.9, body_width=0.3,
+                        body_depth=0.6, heading_spread=3.0, body_length_spread=0.3),
 }
 
 
@@ -66,6 +69,15 @@ def test_one_substep_matches_reference(school):
     dphase = np.angle(np.exp(1j * (got[3] - want[3])))
     np.testing.assert_allclose(dphase, 0, atol=1e-4)
     np.testing.assert_array_less(np.abs(got[4] - want[4]), 0.05 + 0.01 * np.abs(want[4]))  # yaw rates
+
+
+def test_the_deep_bodies_scenario_moves_bodies_apart():
+    # Else test_one_substep_matches_reference would not check the least clearance's move.
+    school = shoal.School(shoal.SchoolParams(**SCENARIOS["deep bodies"]))
+    school.advance(12, 24.0)
+    x, heading, *_ = state_of(school)
+    moves = np.linalg.norm(ref.separation(x, heading, school.body_lengths.astype(np.float64), school.params), axis=1)
+    assert (moves > 0).sum() >= 10
 
 
 def test_orientation_and_bone_angles_match_reference(school):
