@@ -3,8 +3,9 @@ written in bulk.
 
 Blender up to 4.3 keeps F-curves on the Action (``action.fcurves``). From 4.4 every Action is
 slotted: F-curves live in the channelbag of a slot on a keyframe strip of a layer, and 5.0
-removed ``action.fcurves`` altogether. ``new_object_action`` hides the difference and returns
-a ``Channels`` whose ``add`` makes one F-curve in a named group.
+removed ``action.fcurves`` altogether. ``new_action`` (then ``assign_action``) and
+``new_object_action`` hide the difference and return a ``Channels`` whose ``add`` makes one
+F-curve in a named group.
 """
 
 import bpy
@@ -19,8 +20,9 @@ OBJECT_GROUP = "Object Transforms"
 class Channels:
     """F-curve factory for one Action (legacy) or one slot's channelbag (4.4+)."""
 
-    def __init__(self, action, channelbag=None):
+    def __init__(self, action, channelbag=None, slot=None):
         self.action = action
+        self.slot = slot
         self._bag = channelbag
         self._groups = {}
 
@@ -35,23 +37,37 @@ class Channels:
         return fcurve
 
 
-def new_object_action(obj, name):
-    """Create an Action animating ``obj`` alone, assign it, and return its ``Channels``."""
+def new_action(name, slot_name):
+    """An Action for one object, not assigned yet (``assign_action``), its slot (named
+    ``slot_name``) and channelbag made in Blender 4.4+. Make a school's Actions before its
+    objects: adding a slot takes time in proportion to the objects in the file (Blender 5.0.1:
+    19 us with 1,000 objects, 86 us with 5,000), so slots added fish by fish after the fish
+    cost the square of the school."""
     action = bpy.data.actions.new(name)
-    anim = obj.animation_data or obj.animation_data_create()
     if not compat.SLOTTED_ACTIONS:
         action.id_root = 'OBJECT'
-        anim.action = action
         return Channels(action)
-    slot = action.slots.new(id_type='OBJECT', name=obj.name)
+    slot = action.slots.new(id_type='OBJECT', name=slot_name)
     strip = action.layers.new("Layer").strips.new(type='KEYFRAME')
-    bag = strip.channelbag(slot, ensure=True)
-    # Assigning the Action picks its only, never-assigned slot, named after the object.
-    # Assigning that same slot again has crashed Blender 5.2.2, so only do it if needed.
-    anim.action = action
-    if anim.action_slot is None or anim.action_slot.handle != slot.handle:
+    return Channels(action, strip.channelbag(slot, ensure=True), slot)
+
+
+def assign_action(obj, channels):
+    """Animate ``obj`` by the Action of ``channels`` (``new_action``), through its slot; returns
+    ``channels``."""
+    anim = obj.animation_data or obj.animation_data_create()
+    # Assigning the Action picks its only, never-assigned slot. Assigning that same slot again
+    # has crashed Blender 5.2.2, so only do it if needed.
+    anim.action = channels.action
+    slot = channels.slot
+    if slot is not None and (anim.action_slot is None or anim.action_slot.handle != slot.handle):
         anim.action_slot = slot
-    return Channels(action, bag)
+    return channels
+
+
+def new_object_action(obj, name):
+    """Create an Action animating ``obj`` alone, assign it, and return its ``Channels``."""
+    return assign_action(obj, new_action(name, obj.name))
 
 
 def object_fcurves(action):

@@ -442,9 +442,15 @@ def _build(context, request, arrays, made, prog):
         arm.display_type = 'STICK'
         rigs.append(arm)
 
+    fish_names = ["%s_%0*d" % (name, digits, i) for i in range(count)]
+    # The Actions before the fish: adding an Action's slot takes longer the more objects there
+    # are (actions.new_action). Blender 5.0.1, 5,000 fish: 1.9 s of Actions made after them.
+    pending = [actions.new_action("%s_action" % n, n) for n in fish_names]
+    for channels in pending:
+        _tag(channels.action, name, made)
+
     def make_fish(i):
-        obj = _tag(bpy.data.objects.new("%s_%0*d" % (name, digits, i), rigs[group_of[i]]),
-                   name, made)
+        obj = _tag(bpy.data.objects.new(fish_names[i], rigs[group_of[i]]), name, made)
         obj.rotation_mode = 'QUATERNION'
         obj.location = positions[0, i]
         obj.rotation_quaternion = quats[0, i]
@@ -479,8 +485,9 @@ def _build(context, request, arrays, made, prog):
     if prog is not None:
         prog.begin(count)
     for i, obj in enumerate(fish):
-        channels = actions.new_object_action(obj, "%s_action" % obj.name)
-        _tag(channels.action, name, made)
+        channels = actions.assign_action(obj, pending[i])
+        if obj.name != fish_names[i]:  # the name was taken by an object not of the school
+            channels.action.name = "%s_action" % obj.name
         for c, (path, index, group) in enumerate(layout):
             actions.write_keys(channels.add(path, index, group), co[i, c])
         if prog is not None and (i + 1) % 10 == 0:
