@@ -449,37 +449,31 @@ def _build(context, request, arrays, made, prog):
     for channels in pending:
         _tag(channels.action, name, made)
 
-    def make_fish(i, template=None):
-        if template is None:
-            obj = bpy.data.objects.new(fish_names[i], rigs[group_of[i]])
-        else:  # a copy has the template's pose: no evaluation of the scene to make one
-            obj = template.copy()
-            obj.name = fish_names[i]
-        obj = _tag(obj, name, made)
+    def make_fish(i):
+        obj = _tag(bpy.data.objects.new(fish_names[i], rigs[group_of[i]]), name, made)
         obj.rotation_mode = 'QUATERNION'
         obj.location = positions[0, i]
         obj.rotation_quaternion = quats[0, i]
         obj.scale = (float(body_lengths[i]),) * 3
-        collection.objects.link(obj)
         return obj
 
-    # Each rig's bones first, on its first fish, while that is all the school the view layer
-    # holds: Edit Mode's two mode_set calls each update the whole view layer (in Blender 5.0,
-    # 0.2 s apiece with 5,000 fish in it). The other fish are copies of it, pose and all: a
-    # fish made anew has no pose until the scene is evaluated (0.85 s with 5,000 fish in Blender
-    # 5.0.1, 0.72 s in 3.4.1).
-    fish = [None] * count
-    templates = []
-    for g, fractions in enumerate(reps):
-        first = int(np.nonzero(group_of == g)[0][0])
-        fish[first] = make_fish(first)
+    # Every fish made, but only each rig's first in the scene while its bones are built: Edit
+    # Mode's two mode_set calls each update the whole view layer (in Blender 5.0, 0.2 s apiece
+    # with 5,000 fish in it), and leaving Edit Mode gives every object of that armature its
+    # pose, in the scene or not. (Otherwise a fish gets its pose only when the scene is
+    # evaluated: 0.85 s with 5,000 fish in Blender 5.0.1, 0.72 s in 3.4.1.)
+    fish = [make_fish(i) for i in range(count)]
+    firsts = [int(np.nonzero(group_of == g)[0][0]) for g in range(len(reps))]
+    for first, fractions in zip(firsts, reps):
+        collection.objects.link(fish[first])
         _build_bones(context, fish[first], fractions, snout)
-        for pbone in fish[first].pose.bones:
+    for i in sorted(set(range(count)) - set(firsts)):
+        collection.objects.link(fish[i])
+    if any(obj.pose is None for obj in fish):  # a Blender that leaves the poses to evaluation
+        context.view_layer.update()
+    for obj in fish:
+        for pbone in obj.pose.bones:
             pbone.rotation_mode = 'XYZ'
-        templates.append(fish[first])
-    for i in range(count):
-        if fish[i] is None:
-            fish[i] = make_fish(i, templates[group_of[i]])
 
     if request.body != 'NONE':
         _add_bodies(request, fish, reps, group_of, collection, bodies, snout, made)
