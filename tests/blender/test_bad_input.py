@@ -231,6 +231,29 @@ def test_a_failed_bake_after_reading_predators_keeps_the_previous_bake(addon, sc
     assert [name for name, _, _ in predators] == ["Shark"] and predators[0][1].shape == (12, 3)
 
 
+@pytest.mark.parametrize("fails", ["_build_bones", "write_keys"])
+def test_a_bake_failing_while_it_builds_leaves_nothing_half_built(addon, scene, monkeypatch, fails):
+    """Fish are made before their rigs' bones, out of the scene, and Actions before the fish: a
+    failure while the rigs are built, or halfway through the keys, removes all of them."""
+    bake = importlib.import_module(addon.__name__ + ".bake")
+    actions = importlib.import_module(addon.__name__ + ".actions")
+    module, real = (bake, bake._build_bones) if fails == "_build_bones" else (actions, actions.write_keys)
+    calls = []
+
+    def failing(*args):
+        calls.append(1)
+        if len(calls) == (1 if fails == "_build_bones" else 40):
+            raise RuntimeError("failed in %s" % fails)
+        return real(*args)
+
+    monkeypatch.setattr(module, fails, failing)
+    before = helpers.snapshot()
+    with pytest.raises(RuntimeError, match="failed in " + fails):
+        bpy.ops.shoal.bake_school(count=6, frame_start=1, frame_end=12, body='MESH')
+    assert helpers.snapshot() == before
+    assert not [o for o in bpy.data.objects if o.get("shoal_school")]
+
+
 def test_bad_parameters_are_found_before_predator_paths_are_read(addon, scene, monkeypatch):
     _referenced_scene()
     surroundings = importlib.import_module(addon.__name__ + ".surroundings")
