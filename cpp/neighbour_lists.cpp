@@ -206,9 +206,7 @@ void NeighbourLists::rebuild(const std::vector<Kinematics>& state, const std::ve
 
 void NeighbourLists::build_block(int block, const Coefficients& c) {
   const int n = int(begin_.size());
-  const NeighbourData data{snapshot_.x.data(), snapshot_.y.data(), snapshot_.z.data(), snapshot_.record.data(),
-                           grid_.view(), NeighbourListView(), c.perception_radius, c.optimal_distance,
-                           c.collision_distance, c.body_half_width, c.body_half_height, c.cos_half_view, 0};
+  const NeighbourData data = neighbour_data(snapshot_, grid_, c);
   std::vector<int>& entries = blocks_[block];
   if (entries.empty()) entries.resize(std::size_t(kListBlock) * kInitialEntriesPerSlot);
   int used = 0;

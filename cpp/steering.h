@@ -65,6 +65,11 @@ struct SchoolExtent {
   float radius = 0.0f;
 };
 
+/// The neighbour kernel's view of `snapshot` on `grid` (and `lists`, if any) with the
+/// coefficients it senses by: one place that maps Coefficients onto NeighbourData.
+NeighbourData neighbour_data(const Snapshot& snapshot, const UniformGrid& grid, const Coefficients& c,
+                             const NeighbourListView& lists = NeighbourListView());
+
 /// What the fish in sorted slots [begin, end) sense of their neighbours, into out[0, end -
 /// begin): through the SIMD neighbour kernel (neighbour_kernel.h, simd_path.h), from each
 /// fish's Verlet list if `lists` has some (neighbour_lists.h), else from the grid.
