@@ -224,14 +224,17 @@ def test_school_stays_in_a_tank():
 
 # --- predators -------------------------------------------------------------------------------
 
+ATTACK_RADIUS = 0.15  # m, the overtaking predator's
+
+
 def overtaking_attack(seed):
-    """A predator (radius 0.15 m, 6 L/s) overtaking a 150-fish school from behind, straight
+    """A predator (radius ATTACK_RADIUS, 6 L/s) overtaking a 150-fish school from behind, straight
     through it, then swimming on."""
     frames = FPS * 30
     t = np.arange(frames) / FPS
     path = np.stack([-3.0 + 1.2 * t, 0 * t, 0 * t], axis=1).astype(np.float32)
     params = shoal.SchoolParams(count=150, seed=seed)
-    traj = shoal.simulate(params, frames, predators=[shoal.Predator(path, radius=0.15)], warmup=2.0)
+    traj = shoal.simulate(params, frames, predators=[shoal.Predator(path, radius=ATTACK_RADIUS)], warmup=2.0)
     return params, traj, path
 
 
@@ -242,15 +245,15 @@ def attack():
 
 def test_no_fish_comes_closer_than_the_minimum_approach(attack):
     params, traj, path = attack
-    surface = np.linalg.norm(traj.positions - path[:, None, :], axis=2) - 0.15
+    surface = np.linalg.norm(traj.positions - path[:, None, :], axis=2) - ATTACK_RADIUS
     assert (surface / traj.body_lengths).min() >= params.min_approach * (1 - 1e-4)
 
 
 def escape_bearings(params, traj, path):
-    """Per fish-frame: whether the fish has had 0.2 s to react to the predator (C-start 5 - 10 ms
-    + turn), how long it has been within reach (frames), the threat there, and its bearing from
-    the predator (degrees, 180: straight away)."""
-    surface = np.linalg.norm(traj.positions - path[:, None, :], axis=2) - 0.15
+    """Per fish-frame: whether the predator is within the fish's reaction distance, for how many
+    frames on end it has been, the threat there, and the fish's bearing from the predator
+    (degrees, 180: straight away)."""
+    surface = np.linalg.norm(traj.positions - path[:, None, :], axis=2) - ATTACK_RADIUS
     threatened = surface < params.predator_reaction_distance * traj.body_lengths
     exposed = np.zeros_like(threatened, dtype=int)
     for f in range(1, traj.frames):
