@@ -20,6 +20,7 @@ endif()
 add_library(shoal_core STATIC
   cpp/coefficients.cpp
   cpp/kernels_avx2.cpp
+  cpp/kernels_avx512.cpp
   cpp/kernels_baseline.cpp
   cpp/motion.cpp
   cpp/navigation_field.cpp
@@ -48,9 +49,13 @@ target_link_libraries(shoal_core PUBLIC Threads::Threads)
 # Determinism: no fused multiply-add contraction, so the compiler cannot change results
 # between builds or code paths. Baseline x86-64 only: no flags for the build machine's own CPU.
 target_compile_options(shoal_core PRIVATE -ffp-contract=off -Wall -Wextra)
-# The SIMD kernels are compiled twice from one source (simd_path.h): the baseline file with the
-# flags above, and this one for AVX2, which runs only after a CPU check at run time.
+# The SIMD kernels are compiled three times from one source (simd_path.h): the baseline file with
+# the flags above, and these for AVX2 and AVX-512, which run only after a CPU check at run time.
 set_source_files_properties(cpp/kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+# (GCC 12's AVX-512 intrinsics pass _mm512_undefined_* as the merge source of unmasked
+# operations, which its -Wmaybe-uninitialized reports at every use: GCC bug 105593.)
+set_source_files_properties(cpp/kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS
+                            "-mavx2;-mfma;-mavx512f;-mavx512vl;-mavx512dq;-mavx512bw;-Wno-maybe-uninitialized")
 
 option(SHOAL_BUILD_PYTHON "Build the Python module shoal._core" ON)
 if(SHOAL_BUILD_PYTHON)

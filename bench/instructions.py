@@ -7,7 +7,8 @@ cachegrind on a default school twice, stepped through the warm-up alone and thro
 and then `--steps` more, and divides the difference by fish x steps: the steady state, without
 start-up or warm-up. Counts are grouped by the part of the step the function belongs to. The
 mispredicted branches are those of cachegrind's simple predictor model, not the CPU's: compare
-them between builds, not with the CPU. Instructions are not time: stage B is bound by the FP
+them between builds, not with the CPU. It counts the AVX2 path (SHOAL_SIMD=avx2 unless set: valgrind
+runs no AVX-512). Instructions are not time: stage B is bound by the FP
 pipes that multiply, so fewer integer instructions there save less time than their share.
 
     python3 bench/instructions.py                       # builds a module with symbols (out/bench/profile-build)
@@ -98,7 +99,10 @@ def build_profile_module():
 
 
 def run_cachegrind(module_dir, fish, warm, steps, out_file):
+    # Valgrind runs no AVX-512 instruction, but passes the CPU's AVX-512 flags on to the module:
+    # the AVX2 path is counted unless SHOAL_SIMD asks for another (baseline).
     env = dict(os.environ, PYTHONPATH=str(module_dir))
+    env.setdefault("SHOAL_SIMD", "avx2")
     cmd = ["valgrind", "--tool=cachegrind", "--cache-sim=no", "--branch-sim=yes",
            f"--cachegrind-out-file={out_file}", os.path.realpath(sys.executable), "-c", CHILD,
            str(fish), str(warm), str(steps)]

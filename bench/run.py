@@ -11,8 +11,8 @@ Measures, one after the other on the same machine, and prints side by side:
 1. Core throughput: a default school (shoal.SchoolParams(count=n, seed=1)) on all cores is
    warmed up for --warmup simulated seconds, then timed in blocks of --steps calls of
    School.step(max_substep) (one 0.01 s substep each). Each block is timed once per SIMD path
-   (shoal._core.set_simd_path: the AVX2 path and the baseline x86-64 path), the paths taking
-   turns (ABBA order) on the same school, so both see the same fish and the same machine
+   (shoal._core.set_simd_path: the best the CPU runs, then AVX2 and the baseline x86-64 path),
+   the paths taking turns (ABBA order) on the same school, so all see the same fish and machine
    load; the median over the blocks is reported, with the mean neighbour count
    (steering()["neighbours"]) read after each block, outside the timing.
    Then a scatter: a predator 0.3 m across sent through a warmed-up school of --predator-fish
@@ -382,7 +382,7 @@ def core_bench(args, allow_switch=True):
     available = list(core.simd_paths()) if hasattr(core, "simd_paths") else [core.simd_path()]
     best = available[-1]
     if allow_switch and hasattr(core, "set_simd_path"):
-        paths = [best] + [p for p in available if p != best]
+        paths = [best] + [p for p in reversed(available) if p != best]  # best first, then down
         results = []
         for n in args.counts:
             log("core: %d fish, paths %s, %d threads" % (n, "/".join(paths), args.threads))

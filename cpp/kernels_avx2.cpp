@@ -4,6 +4,7 @@
 // multiply-add (-ffp-contract=off, and none in simd_pack_avx2.h), so results are the
 // baseline's to the bit.
 #include "simd_pack_avx2.h"
+#include "simd_twin_impl.h"
 
 #include "motion_kernel_impl.h"
 #include "neighbour_kernel_impl.h"
@@ -13,7 +14,7 @@
 
 namespace shoal {
 
-extern const Kernels kKernelsAvx2 = {kSimdPathName, &sense_neighbours_impl, &list_neighbours_impl,
+extern const Kernels kKernelsAvx2 = {"avx2", &sense_neighbours_impl, &list_neighbours_impl,
                                      &wave_angles_impl, &steer_impl, &allocate_impl,
                                      &integrate_impl, &elementary_impl};
 

@@ -1,5 +1,6 @@
 // The kernels for baseline x86-64 (SSE2): compiled with the project's default flags.
 #include "simd_pack_baseline.h"
+#include "simd_twin_impl.h"
 
 #include "motion_kernel_impl.h"
 #include "neighbour_kernel_impl.h"
@@ -9,7 +10,7 @@
 
 namespace shoal {
 
-extern const Kernels kKernelsBaseline = {kSimdPathName, &sense_neighbours_impl, &list_neighbours_impl,
+extern const Kernels kKernelsBaseline = {"baseline", &sense_neighbours_impl, &list_neighbours_impl,
                                          &wave_angles_impl, &steer_impl, &allocate_impl,
                                      &integrate_impl, &elementary_impl};
 

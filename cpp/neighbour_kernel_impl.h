@@ -1,6 +1,6 @@
 // The neighbour kernel, written once against the SIMD pack interface and compiled once per
-// path: include simd_pack_baseline.h or simd_pack_avx2.h first (kernels_baseline.cpp,
-// kernels_avx2.cpp). Everything has internal linkage.
+// path: include a path's packs first (kernels_baseline.cpp, kernels_avx2.cpp,
+// kernels_avx512.cpp). Everything has internal linkage.
 //
 // Per fish, three stages:
 //   A. Candidates: the grid rows round the fish (grid_view.h), eight at a time; those within
@@ -9,7 +9,7 @@
 //      neighbour, the visible neighbours' heading and spring sums, and a cheap test of
 //      whether the two body axes can be within personal space at all.
 //   C. The pairs that pass that test, gathered over a group of fish: the closest points
-//      between the two body axes, in double, four pairs at a time, now and kLookAhead on; then
+//      between the two body axes, in double, eight pairs at a time, now and kLookAhead on; then
 //      the pushes, eight at a time, each added to its fish's sum in list order.
 // Determinism: every step is the same IEEE operation per lane on either path; lane sums are
 // combined in a fixed tree at the end; the personal-space pushes are summed one by one in list
@@ -40,8 +40,11 @@ constexpr int kGroup = 32;
 // How far ahead (s) a fish anticipates a neighbour's approach: about a reaction time.
 constexpr float kLookAhead = 0.25f;
 
-inline D4 clamp01(D4 v) {
-  const D4 zero = splat_d(0.0), one = splat_d(1.0);
+// Stage C's closest points are computed eight pairs at a time, on eight double lanes (D8): one
+// 512-bit register on AVX-512 (simd_wide_avx512.h), two packs of four elsewhere
+// (simd_twin_impl.h).
+inline D8 clamp01(D8 v) {
+  const D8 zero = splat_d8(0.0), one = splat_d8(1.0);
   return select(v < zero, zero, select(one < v, one, v));
 }
 
@@ -101,15 +104,15 @@ struct Scratch {
 // bounds this loop (llvm-mca, znver3: eight divisions of four pairs took 82 of its cycles), and
 // 1 / a and 1 / e come from one division, e / (a e) and a / (a e).
 struct AxisPair {
-  D4 p1[3], d1[3];  // fish i's snout and axis, from its reference point
-  D4 p2[3], d2[3];  // fish j's, from its own
-  D4 a, e, b;
-  D4 inv_a, inv_e, inv_denom;  // inv_denom infinite for parallel axes (not skew)
-  MD4 skew;  // not parallel: the infinite lines' closest points are defined
+  D8 p1[3], d1[3];  // fish i's snout and axis, from its reference point
+  D8 p2[3], d2[3];  // fish j's, from its own
+  D8 a, e, b;
+  D8 inv_a, inv_e, inv_denom;  // inv_denom infinite for parallel axes (not skew)
+  MD8 skew;  // not parallel: the infinite lines' closest points are defined
 };
-inline AxisPair axis_pair(const D4 hi[3], D4 li, const D4 hj[3], D4 lj) {
-  const D4 snout = splat_d(kSnoutOffset);
-  const D4 ki = snout * li, kj = snout * lj, mli = -li, mlj = -lj;
+inline AxisPair axis_pair(const D8 hi[3], D8 li, const D8 hj[3], D8 lj) {
+  const D8 snout = splat_d8(kSnoutOffset);
+  const D8 ki = snout * li, kj = snout * lj, mli = -li, mlj = -lj;
   AxisPair q;
   for (int k = 0; k < 3; ++k) {
     q.p1[k] = ki * hi[k];
@@ -120,33 +123,33 @@ inline AxisPair axis_pair(const D4 hi[3], D4 li, const D4 hj[3], D4 lj) {
   q.a = li * li;
   q.e = lj * lj;
   q.b = (q.d1[0] * q.d2[0] + q.d1[1] * q.d2[1]) + q.d1[2] * q.d2[2];
-  const D4 ae = q.a * q.e;
-  const D4 denom = ae - q.b * q.b;  // >= 0; 0 when parallel
-  q.skew = denom > splat_d(1e-12) * ae;
-  const D4 inv_ae = splat_d(1.0) / ae;
+  const D8 ae = q.a * q.e;
+  const D8 denom = ae - q.b * q.b;  // >= 0; 0 when parallel
+  q.skew = denom > splat_d8(1e-12) * ae;
+  const D8 inv_ae = splat_d8(1.0) / ae;
   q.inv_a = q.e * inv_ae;
   q.inv_e = q.a * inv_ae;
-  q.inv_denom = splat_d(1.0) / denom;
+  q.inv_denom = splat_d8(1.0) / denom;
   return q;
 }
 // r = x_j - x_i. Returns the vector from fish i's closest point to fish j's, and s, how far
 // along fish i's axis (0 snout, 1 tail tip) its closest point lies.
 struct AxisGap {
-  D4 x, y, z, s;
+  D8 x, y, z, s;
 };
-inline AxisGap axis_gap(const AxisPair& q, D4 rx, D4 ry, D4 rz) {
-  const D4 zero = splat_d(0.0), one = splat_d(1.0);
-  const D4 p2x = rx + q.p2[0], p2y = ry + q.p2[1], p2z = rz + q.p2[2];
-  const D4 wx = q.p1[0] - p2x, wy = q.p1[1] - p2y, wz = q.p1[2] - p2z;
-  const D4 c = (q.d1[0] * wx + q.d1[1] * wy) + q.d1[2] * wz;
-  const D4 f = (q.d2[0] * wx + q.d2[1] * wy) + q.d2[2] * wz;
+inline AxisGap axis_gap(const AxisPair& q, D8 rx, D8 ry, D8 rz) {
+  const D8 zero = splat_d8(0.0), one = splat_d8(1.0);
+  const D8 p2x = rx + q.p2[0], p2y = ry + q.p2[1], p2z = rz + q.p2[2];
+  const D8 wx = q.p1[0] - p2x, wy = q.p1[1] - p2y, wz = q.p1[2] - p2z;
+  const D8 c = (q.d1[0] * wx + q.d1[1] * wy) + q.d1[2] * wz;
+  const D8 f = (q.d2[0] * wx + q.d2[1] * wy) + q.d2[2] * wz;
   // s for t clamped to either end, -c / a at t = 0 and (b - c) / a at t = 1, taken before t is
   // known: beside the chain of two divisions that finds t, not after it.
-  const D4 s_at_0 = clamp01(-c * q.inv_a), s_at_1 = clamp01((q.b - c) * q.inv_a);
-  D4 s = select(q.skew, clamp01((q.b * f - c * q.e) * q.inv_denom), zero);
-  D4 t = (q.b * s + f) * q.inv_e;
-  const MD4 below = t < zero;
-  const MD4 above = and_not(t > one, below);
+  const D8 s_at_0 = clamp01(-c * q.inv_a), s_at_1 = clamp01((q.b - c) * q.inv_a);
+  D8 s = select(q.skew, clamp01((q.b * f - c * q.e) * q.inv_denom), zero);
+  D8 t = (q.b * s + f) * q.inv_e;
+  const MD8 below = t < zero;
+  const MD8 above = and_not(t > one, below);
   s = select(below, s_at_0, select(above, s_at_1, s));
   t = select(below, zero, select(above, one, t));
   return {(p2x + t * q.d2[0]) - (q.p1[0] + s * q.d1[0]), (p2y + t * q.d2[1]) - (q.p1[1] + s * q.d1[1]),
@@ -190,20 +193,20 @@ inline void contacts(Contacts& k, const NeighbourData& data, NeighbourSums* out)
     store(k.c[kClz] + q, dz + look * (sj * load(k.c[kChz] + q) - si * load(k.c[kCiz] + q)));
     store(k.c[kCd] + q, sqrt((dx * dx + dy * dy) + dz * dz));
   }
-  const D4 snout = splat_d(kSnoutOffset);
-  for (int q = 0; q < padded; q += 4) {
-    const D4 hi[3] = {load_d(k.c[kCix] + q), load_d(k.c[kCiy] + q), load_d(k.c[kCiz] + q)};
-    const D4 hj[3] = {load_d(k.c[kChx] + q), load_d(k.c[kChy] + q), load_d(k.c[kChz] + q)};
-    const AxisPair pair = axis_pair(hi, load_d(k.c[kCli] + q), hj, load_d(k.c[kCl] + q));
-    const AxisGap now = axis_gap(pair, load_d(k.c[kCx] + q), load_d(k.c[kCy] + q), load_d(k.c[kCz] + q));
-    const AxisGap later = axis_gap(pair, load_d(k.c[kClx] + q), load_d(k.c[kCly] + q), load_d(k.c[kClz] + q));
-    store_d(k.gap[kGx] + q, now.x);
-    store_d(k.gap[kGy] + q, now.y);
-    store_d(k.gap[kGz] + q, now.z);
-    store_d(k.gap[kGlx] + q, later.x);
-    store_d(k.gap[kGly] + q, later.y);
-    store_d(k.gap[kGlz] + q, later.z);
-    store_d(k.gap[kGahead] + q, snout - now.s);
+  const D8 snout = splat_d8(kSnoutOffset);
+  for (int q = 0; q < padded; q += kLanes) {
+    const D8 hi[3] = {load_d8(k.c[kCix] + q), load_d8(k.c[kCiy] + q), load_d8(k.c[kCiz] + q)};
+    const D8 hj[3] = {load_d8(k.c[kChx] + q), load_d8(k.c[kChy] + q), load_d8(k.c[kChz] + q)};
+    const AxisPair pair = axis_pair(hi, load_d8(k.c[kCli] + q), hj, load_d8(k.c[kCl] + q));
+    const AxisGap now = axis_gap(pair, load_d8(k.c[kCx] + q), load_d8(k.c[kCy] + q), load_d8(k.c[kCz] + q));
+    const AxisGap later = axis_gap(pair, load_d8(k.c[kClx] + q), load_d8(k.c[kCly] + q), load_d8(k.c[kClz] + q));
+    store_d8(k.gap[kGx] + q, now.x);
+    store_d8(k.gap[kGy] + q, now.y);
+    store_d8(k.gap[kGz] + q, now.z);
+    store_d8(k.gap[kGlx] + q, later.x);
+    store_d8(k.gap[kGly] + q, later.y);
+    store_d8(k.gap[kGlz] + q, later.z);
+    store_d8(k.gap[kGahead] + q, snout - now.s);
   }
   // Personal space: bodies are rods, so it is measured between the two body axes. Inside
   // collision_distance the push away grows linearly to 1 at contact. Where the bodies are

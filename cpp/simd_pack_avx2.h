@@ -5,7 +5,8 @@
 // so a kernel written against it gives the same bits on either path. No fused multiply-add is
 // used, on purpose: a*b+c rounded once differs from a*b rounded, then +c rounded.
 //
-// Include only from a translation unit compiled with -mavx2 (kernels_avx2.cpp). Everything is
+// Include only from a translation unit compiled with -mavx2 (kernels_avx2.cpp, and
+// kernels_avx512.cpp, where the compiler encodes the same operations for AVX-512). Everything is
 // in an anonymous namespace: each translation unit gets its own copy, so the linker can never
 // hand an AVX2 instruction to the baseline path.
 #pragma once
@@ -20,8 +21,6 @@
 
 namespace shoal {
 namespace {
-
-constexpr const char* kSimdPathName = "avx2";
 
 struct F8 { __m256 v; };
 struct M8 { __m256 v; };  // all ones or all zeros per lane

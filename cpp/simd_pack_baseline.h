@@ -15,8 +15,6 @@
 namespace shoal {
 namespace {
 
-constexpr const char* kSimdPathName = "baseline";
-
 struct F8 { __m128 lo, hi; };
 struct M8 { __m128 lo, hi; };  // all ones or all zeros per lane
 struct D4 { __m128d lo, hi; };

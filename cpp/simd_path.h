@@ -1,10 +1,10 @@
 // Run-time choice between the SIMD paths of the kernels.
 //
-// Each kernel is compiled twice from one source: for baseline x86-64 (SSE2, which every
-// x86-64 CPU has) and for AVX2. The AVX2 path runs when the CPU has AVX2 and FMA, unless the
-// environment variable SHOAL_SIMD=baseline (or set_simd_path) asks for the baseline. Both
-// paths do the same IEEE operations in the same order, lane for lane, and sum lanes in a fixed
-// order, so a school steps to the same bits on either; only the speed differs.
+// Each kernel is compiled three times from one source: for baseline x86-64 (SSE2, which every
+// x86-64 CPU has), for AVX2 (with FMA) and for AVX-512 (F, VL, DQ, BW). The best path the CPU
+// can run runs, unless the environment variable SHOAL_SIMD (or set_simd_path) names a lower
+// one. All paths do the same IEEE operations in the same order, lane for lane, and sum lanes in
+// a fixed order, so a school steps to the same bits on any; only the speed differs.
 #pragma once
 
 #include <string>
@@ -16,10 +16,10 @@
 
 namespace shoal {
 
-/// One path's kernels. Plain data: the AVX2 table may be read, and its functions called, only
-/// after the CPU check.
+/// One path's kernels. Plain data: the AVX2 and AVX-512 tables may be read, and their functions
+/// called, only after the CPU check.
 struct Kernels {
-  const char* name;  // "baseline" or "avx2"
+  const char* name;  // "baseline", "avx2" or "avx512"
   /// The sums of the fish in sorted slots [begin, end), into out[0, end - begin).
   void (*sense_neighbours)(const NeighbourData& data, int begin, int end, NeighbourSums* out);
   /// The slots j within radius + skin[j] (m) of `slot` (excluding any at distance zero) through the
@@ -52,20 +52,21 @@ struct Kernels {
 
 extern const Kernels kKernelsBaseline;
 extern const Kernels kKernelsAvx2;
+extern const Kernels kKernelsAvx512;
 
-/// The kernels of the path in use. The first call picks it: AVX2 if the CPU can run it and
-/// SHOAL_SIMD is not "baseline".
+/// The kernels of the path in use. The first call picks it: the best the CPU can run, or the
+/// one SHOAL_SIMD names ("baseline", "avx2", "avx512", "auto") if the CPU can run it.
 const Kernels& kernels();
 
 /// Paths this CPU can run, baseline first.
 std::vector<std::string> available_simd_paths();
 
-/// Switches path: "baseline", "avx2", or "auto" (the best this CPU runs). Throws
+/// Switches path: "baseline", "avx2", "avx512", or "auto" (the best this CPU runs). Throws
 /// std::invalid_argument for another name or a path the CPU cannot run.
 void set_simd_path(const std::string& name);
 
-/// What SHOAL_SIMD asked for and could not be honoured (an unknown name, or AVX2 on a CPU
-/// without it), or empty.
+/// What SHOAL_SIMD asked for and could not be honoured (an unknown name, or a path the CPU
+/// cannot run), or empty.
 std::string simd_environment_problem();
 
 /// Whether the personal-space test takes its exact early-outs (default true); false runs the

@@ -751,10 +751,10 @@ PYBIND11_MODULE(_core, m) {
       "Each point's distance to its nearest other point, (N,) float64 [m], exact (in double), through a "
       "uniform grid in about O(N); points (N, 3) [m], N >= 2, finite. ValueError otherwise.");
   m.def("simd_path", [] { return std::string(shoal::kernels().name); },
-        "The SIMD path the kernels run now: 'avx2' or 'baseline'.");
+        "The SIMD path the kernels run now: 'avx512', 'avx2' or 'baseline'.");
   m.def("simd_paths", &shoal::available_simd_paths, "The SIMD paths this CPU can run, baseline first.");
   m.def("set_simd_path", [](const std::string& name) { shoal::set_simd_path(name); }, py::arg("name"),
-        "Runs the kernels on 'baseline', 'avx2' or 'auto' (the best this CPU runs; the default unless "
+        "Runs the kernels on 'baseline', 'avx2', 'avx512' or 'auto' (the best this CPU runs; the default unless "
         "the environment variable SHOAL_SIMD says otherwise). ValueError for a path the CPU cannot run.");
   m.def(
       "_elementary",

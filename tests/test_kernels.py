@@ -49,11 +49,12 @@ def restore_path():
 
 def test_module_reports_the_path_it_runs(restore_path):
     paths = core.simd_paths()
-    assert paths[0] == "baseline" and set(paths) <= {"baseline", "avx2"}
+    assert paths[0] == "baseline" and set(paths) <= {"baseline", "avx2", "avx512"}
     assert core.simd_path() in paths
     flags = cpu_flags()
     if flags:
         assert ("avx2" in paths) == ({"avx2", "fma"} <= flags)
+        assert ("avx512" in paths) == ({"avx2", "fma", "avx512f", "avx512vl", "avx512dq", "avx512bw"} <= flags)
     for path in paths:
         core.set_simd_path(path)
         assert core.simd_path() == path
@@ -62,11 +63,14 @@ def test_module_reports_the_path_it_runs(restore_path):
 
 
 def test_unknown_path_is_refused(restore_path):
-    with pytest.raises(ValueError, match="'auto', 'baseline' or 'avx2', got 'neon'"):
+    with pytest.raises(ValueError, match="'auto', 'baseline', 'avx2' or 'avx512', got 'neon'"):
         core.set_simd_path("neon")
     if "avx2" not in core.simd_paths():
         with pytest.raises(ValueError, match="AVX2 and FMA"):
             core.set_simd_path("avx2")
+    if "avx512" not in core.simd_paths():
+        with pytest.raises(ValueError, match="AVX-512 F, VL, DQ and BW"):
+            core.set_simd_path("avx512")
 
 
 @pytest.mark.parametrize("name", sorted(SCENARIOS))
@@ -80,7 +84,10 @@ def test_every_path_and_thread_count_gives_the_same_trajectory(name, restore_pat
     assert len(set(digests.values())) == 1, digests
 
 
-def test_environment_variable_forces_the_baseline(restore_path):
+@pytest.mark.parametrize("forced", ["baseline", "avx2"])
+def test_environment_variable_forces_a_lower_path(forced, restore_path):
+    if forced not in core.simd_paths():
+        pytest.skip(f"this CPU cannot run {forced}")
     params = dict(count=300, seed=12)
     core.set_simd_path("auto")
     here = digest(shoal.simulate(shoal.SchoolParams(**params), 24))
@@ -92,10 +99,10 @@ def test_environment_variable_forces_the_baseline(restore_path):
         "for n in ['positions', 'velocities', 'orientations', 'bone_angles', 'tail_beat_frequency', 'phases']:\n"
         "    h.update(getattr(t, n).tobytes())\n"
         "print(core.simd_path(), h.hexdigest())\n" % params)
-    env = dict(os.environ, SHOAL_SIMD="baseline", PYTHONPATH=package_root + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    env = dict(os.environ, SHOAL_SIMD=forced, PYTHONPATH=package_root + os.pathsep + os.environ.get("PYTHONPATH", ""))
     out = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True)
     path, there = out.stdout.split()
-    assert path == "baseline"
+    assert path == forced
     assert there == here
 
 
