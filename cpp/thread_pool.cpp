@@ -81,8 +81,8 @@ ThreadPool::~ThreadPool() {
 bool ThreadPool::forked() const { return g_forks.load(std::memory_order_relaxed) != forks_at_start_; }
 
 template <class Ready>
-void ThreadPool::wait(std::condition_variable& wake, Ready ready) {
-  const auto until = std::chrono::steady_clock::now() + kSpin;
+void ThreadPool::wait(std::condition_variable& wake, std::chrono::nanoseconds spin, Ready ready) {
+  const auto until = std::chrono::steady_clock::now() + std::min<std::chrono::nanoseconds>(spin, kMostSpin);
   for (;;) {
     for (int k = 0; k < kChecksPerClock; ++k) {
       if (ready()) return;
@@ -158,20 +158,27 @@ void ThreadPool::parallel_for(int n, RangeBody body, int grain) {
     generation_.fetch_add(1, std::memory_order_release);
   }
   sync_->start.notify_all();
+  const auto start = std::chrono::steady_clock::now();
   run_chunks(0);
-  wait(sync_->done, [this] { return pending_.load(std::memory_order_acquire) == 0; });
+  // The others are finishing their last chunks, each a fraction of the loop this thread ran.
+  wait(sync_->done, (std::chrono::steady_clock::now() - start) / kSpinShare,
+       [this] { return pending_.load(std::memory_order_acquire) == 0; });
   body_ = nullptr;
 }
 
 void ThreadPool::worker_loop(int thread) {
   std::uint64_t seen = 0;
+  std::chrono::nanoseconds last_loop{0};
   for (;;) {
-    wait(sync_->start, [&] {
+    // The next loop of a school's substep tends to follow this one after a short serial pass.
+    wait(sync_->start, last_loop / kSpinShare, [&] {
       return stopping_.load(std::memory_order_acquire) || generation_.load(std::memory_order_acquire) != seen;
     });
     if (stopping_.load(std::memory_order_acquire)) return;
     seen = generation_.load(std::memory_order_acquire);
+    const auto start = std::chrono::steady_clock::now();
     run_chunks(thread);
+    last_loop = std::chrono::steady_clock::now() - start;
     // Acq_rel: the body's writes are seen by the caller once it sees pending_ reach 0.
     if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
       // The caller is spinning, or has checked pending_ under the mutex and is waiting on done:

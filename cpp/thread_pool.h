@@ -16,14 +16,22 @@
 // that thread, and its destructor leaves the parent's threads and their mutex and condition
 // variables alone (in the child they are copies that no thread will ever release).
 //
-// Waiting: a thread out of work checks for a few dozen pauses, then sleeps on a condition
-// variable (the workers waiting for the next parallel_for, the caller for the workers to
-// finish). Spinning longer was measured and dropped: waking a sleeping thread takes tens of
-// microseconds here (64 - 81 us a parallel_for of empty bodies on two threads, 1 - 4 us when
-// they spun), but a spin burns CPU time that these virtual machines' host takes back: spinning
-// up to 2 ms, a 100-fish school stepped 10 - 130 times slower than with sleeping threads, run to
-// run, and a test suite beside another on the same two cores took 25 minutes instead of 2.5;
-// spinning 50 us, 2 - 7 times slower. A loop of one chunk runs on the calling thread alone.
+// Waiting: a thread out of work spins for an eighth of the time it has just spent running
+// chunks (at most 200 us), then sleeps on a condition variable: the caller waiting for the
+// workers to finish their last chunks, a worker waiting for the next parallel_for. Waking a
+// sleeping thread takes tens of microseconds here (64 - 81 us a parallel_for of empty bodies on
+// two threads, 1 - 4 us when they spun), which a substep of 10,000 fish, a few such loops of a
+// millisecond or two, lost several times over: its threads were busy 91 - 92 % of the time. But
+// a fixed spin burns CPU time that these virtual machines' host takes back: spinning up to 2 ms,
+// a 100-fish school stepped 10 - 130 times slower than with sleeping threads, run to run, and a
+// test suite beside another on the same two cores took 25 minutes instead of 2.5; spinning
+// 50 us, 2 - 7 times slower. A spin in proportion to the loop keeps the CPU time it burns to an
+// eighth of the work's, and small schools' loops, microseconds long, hardly spin at all.
+// Measured against sleeping at once (2026-12-21, two threads, processes in turns, 12 each): 10,000
+// fish 0.89x the time a step (median; minimum 0.80x), busy 96 %; 1,000 fish 0.98x (0.89x); a
+// 100-fish school's 2,000 substeps 0.07 - 0.13 s either way, also beside a 10,000-fish school;
+// two test suites side by side 101 s each, against 94 s for one alone. A loop of one chunk runs
+// on the calling thread alone.
 #pragma once
 
 #include <atomic>
@@ -87,12 +95,16 @@ class ThreadPool {
   // from the back.
   void run_chunks(int thread);
   void run_chunk(int chunk) const;
-  // Returns once ready(): spins until it is or kSpin has passed, then sleeps on `wake`.
+  // Returns once ready(): spins until it is or `spin` (at most kMostSpin) has passed, then
+  // sleeps on `wake`.
   template <class Ready>
-  void wait(std::condition_variable& wake, Ready ready);
+  void wait(std::condition_variable& wake, std::chrono::nanoseconds spin, Ready ready);
 
-  // How long a thread out of work spins past its first checks before it sleeps: none (above).
-  static constexpr std::chrono::microseconds kSpin{0};
+  // How long a thread out of work spins before it sleeps: 1 / kSpinShare of the time it has
+  // just spent running the loop's chunks (the caller, for the others to finish; a worker, for
+  // the next loop), at most kMostSpin (above).
+  static constexpr int kSpinShare = 8;
+  static constexpr std::chrono::microseconds kMostSpin{200};
 
   std::vector<std::thread> workers_;
   // On the heap, so that a forked child can leave them be (above).
