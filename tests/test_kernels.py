@@ -106,6 +106,18 @@ def test_environment_variable_forces_a_lower_path(forced, restore_path):
     assert there == here
 
 
+def test_environment_variable_naming_no_path_is_warned_of():
+    package_root = os.path.dirname(os.path.dirname(os.path.abspath(shoal.__file__)))
+    env = dict(os.environ, SHOAL_SIMD="neon", PYTHONPATH=package_root + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    script = "import shoal._core as core\nprint(core.simd_path(), core.simd_paths()[-1])\n"
+    out = subprocess.run([sys.executable, "-W", "always", "-c", script], env=env, capture_output=True, text=True,
+                         check=True)
+    path, best = out.stdout.split()
+    assert path == best
+    assert ("RuntimeWarning: SHOAL_SIMD must be 'auto', 'baseline', 'avx2' or 'avx512', got 'neon': running the "
+            f"{best} path") in out.stderr
+
+
 def test_exact_early_outs_change_nothing(restore_path):
     # The personal-space test skips pairs whose body axes cannot be within the collision
     # distance (separating axes, with a margin far above rounding); without the skips every
