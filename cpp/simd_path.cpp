@@ -8,6 +8,8 @@ namespace shoal {
 
 namespace {
 
+bool cpu_runs_baseline() { return true; }
+
 bool cpu_runs_avx2() {
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
@@ -19,15 +21,31 @@ bool cpu_runs_avx512() {
          __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw");
 }
 
+// The paths, each faster than the one before where the CPU runs it.
+struct Path {
+  const Kernels* kernels;
+  bool (*cpu_runs)();
+  const char* needs;  // what the CPU must have, for messages
+};
+const Path kPaths[] = {
+    {&kKernelsBaseline, cpu_runs_baseline, "x86-64"},
+    {&kKernelsAvx2, cpu_runs_avx2, "AVX2 and FMA"},
+    {&kKernelsAvx512, cpu_runs_avx512, "AVX-512 F, VL, DQ and BW"},
+};
+constexpr const char* kNames = "'auto', 'baseline', 'avx2' or 'avx512'";
+
 const Kernels* best() {
-  if (cpu_runs_avx512()) return &kKernelsAvx512;
-  return cpu_runs_avx2() ? &kKernelsAvx2 : &kKernelsBaseline;
+  const Kernels* found = nullptr;
+  for (const Path& p : kPaths) {
+    if (p.cpu_runs()) found = p.kernels;
+  }
+  return found;
 }
 
-// SHOAL_SIMD's value that names a path below the best: baseline, or avx2 on an AVX-512 CPU.
-const Kernels* named_below_best(const std::string& name) {
-  if (name == "baseline") return &kKernelsBaseline;
-  if (name == "avx2" && cpu_runs_avx2()) return &kKernelsAvx2;
+const Path* named(const std::string& name) {
+  for (const Path& p : kPaths) {
+    if (name == p.kernels->name) return &p;
+  }
   return nullptr;
 }
 
@@ -36,12 +54,12 @@ const char* environment_value() {
   return v && *v ? v : nullptr;
 }
 
+// The path SHOAL_SIMD names if the CPU runs it, else the best ("auto", unset, or a name
+// simd_environment_problem warns about).
 const Kernels* from_environment() {
   const char* v = environment_value();
-  if (v) {
-    if (const Kernels* named = named_below_best(v)) return named;
-  }
-  return best();  // "avx512", "auto", unset, or a name we warn about
+  const Path* p = v ? named(v) : nullptr;
+  return p && p->cpu_runs() ? p->kernels : best();
 }
 
 std::atomic<const Kernels*>& active() {
@@ -56,42 +74,39 @@ std::atomic<bool> early_outs{true};
 const Kernels& kernels() { return *active().load(std::memory_order_relaxed); }
 
 std::vector<std::string> available_simd_paths() {
-  std::vector<std::string> paths{kKernelsBaseline.name};
-  if (cpu_runs_avx2()) paths.push_back(kKernelsAvx2.name);
-  if (cpu_runs_avx512()) paths.push_back(kKernelsAvx512.name);
+  std::vector<std::string> paths;
+  for (const Path& p : kPaths) {
+    if (p.cpu_runs()) paths.push_back(p.kernels->name);
+  }
   return paths;
 }
 
 void set_simd_path(const std::string& name) {
   if (name == "auto") {
     active().store(best());
-  } else if (name == "baseline") {
-    active().store(&kKernelsBaseline);
-  } else if (name == "avx2") {
-    if (!cpu_runs_avx2()) throw std::invalid_argument("simd path avx2 needs a CPU with AVX2 and FMA, and this one lacks at least one of them");
-    active().store(&kKernelsAvx2);
-  } else if (name == "avx512") {
-    if (!cpu_runs_avx512()) {
-      throw std::invalid_argument("simd path avx512 needs a CPU with AVX-512 F, VL, DQ and BW, and this one lacks at least one of them");
-    }
-    active().store(&kKernelsAvx512);
-  } else {
-    throw std::invalid_argument("simd path must be 'auto', 'baseline', 'avx2' or 'avx512', got '" + name + "'");
+    return;
   }
+  const Path* p = named(name);
+  if (!p) throw std::invalid_argument("simd path must be " + std::string(kNames) + ", got '" + name + "'");
+  if (!p->cpu_runs()) {
+    throw std::invalid_argument("simd path " + name + " needs a CPU with " + p->needs +
+                                ", and this one lacks at least one of them");
+  }
+  active().store(p->kernels);
 }
 
 std::string simd_environment_problem() {
   const char* v = environment_value();
   if (!v) return "";
   const std::string s(v);
-  if (s == "auto" || s == "baseline") return "";
-  if (s == "avx2") return cpu_runs_avx2() ? "" : "SHOAL_SIMD=avx2, but this CPU lacks AVX2 or FMA: running the baseline path";
-  if (s == "avx512") {
-    return cpu_runs_avx512() ? "" : "SHOAL_SIMD=avx512, but this CPU lacks AVX-512 F, VL, DQ or BW: running the " +
-                                        std::string(best()->name) + " path";
+  const std::string running = ": running the " + std::string(best()->name) + " path";
+  if (s == "auto") return "";
+  const Path* p = named(s);
+  if (!p) return "SHOAL_SIMD must be " + std::string(kNames) + ", got '" + s + "'" + running;
+  if (!p->cpu_runs()) {
+    return "SHOAL_SIMD=" + s + " needs a CPU with " + p->needs + ", and this one lacks at least one of them" + running;
   }
-  return "SHOAL_SIMD must be 'auto', 'baseline', 'avx2' or 'avx512', got '" + s + "': running the " +
-         std::string(best()->name) + " path";
+  return "";
 }
 
 void set_contact_early_outs(bool enabled) { early_outs.store(enabled); }
