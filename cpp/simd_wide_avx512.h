@@ -10,9 +10,10 @@
 // double lanes takes one scheduler entry where two on four take two, and the eight-lane float
 // packs, encoded for AVX-512, have 32 registers where AVX2 has 16 and spills. Measured in turns
 // on one school, one thread (2026-12-21, three runs of 16 - 30 blocks a path): the step takes
-// 0.91 - 0.93x the AVX2 path's time at 3,000 fish and 0.92 - 0.945x at 10,000 (medians). Stage B in sixteen float lanes (its
-// sums still added eight lanes at a time, in list order) was built too and was no faster
-// (minimum 231 ns a fish-step against 212), so the float packs stay eight lanes wide.
+// 0.91 - 0.93x the AVX2 path's time at 3,000 fish and 0.92 - 0.945x at 10,000 (medians).
+// Stage B in sixteen float lanes (its sums still added eight lanes at a time, in list order)
+// was built too and was no faster (minimum 231 ns a fish-step against 212), so the float packs
+// stay eight lanes wide.
 #pragma once
 
 #if !defined(__AVX512F__) || !defined(__AVX512VL__) || !defined(__AVX512DQ__) || !defined(__AVX512BW__)
