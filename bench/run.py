@@ -382,7 +382,7 @@ def core_bench(args, allow_switch=True):
     available = list(core.simd_paths()) if hasattr(core, "simd_paths") else [core.simd_path()]
     best = available[-1]
     if allow_switch and hasattr(core, "set_simd_path"):
-        paths = [best] + [p for p in reversed(available) if p != best]  # best first, then down
+        paths = available[::-1]  # the best first, then down to the baseline
         results = []
         for n in args.counts:
             log("core: %d fish, paths %s, %d threads" % (n, "/".join(paths), args.threads))
