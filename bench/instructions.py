@@ -42,7 +42,7 @@ PARTS = [
                       "NeighbourLists::rebuild", "NeighbourLists::set_skins", "School::renumber",
                       "NeighbourLists::adopt_slot_order"]),
     ("snapshot and skin test", ["fill_snapshot", "NeighbourLists::moved_beyond_skin", "NeighbourLists::update"]),
-    ("steering and locomotion", ["integrate_impl", "steer_pack", "steer_impl", "allocate_impl", "MotionBlock::",
+    ("steering and locomotion", ["integrate_impl", "integrate_pack", "steer_pack", "steer_impl", "allocate_impl", "MotionBlock::",
                                  "School::set_lane", "School::substep", "School::centring_slack",
                                  "box_muller", "turn_instead_of_brake", "boundary_push"]),
     ("school-level", ["School::step", "School::extent", "School::"]),
@@ -127,13 +127,16 @@ def load_counts(path):
 
 
 def part_of(function):
-    name = re.sub(r"\(anonymous namespace\)::", "", function)
-    name = name.split("(")[0]
-    if "shoal::" not in name:
+    full = re.sub(r"\(anonymous namespace\)::", "", function)
+    if "shoal::" not in full.split("(")[0]:
         return "Python and the rest"
-    for part, keys in PARTS:
-        if any(k in name for k in keys):
-            return part
+    # The name up to its arguments first; then the whole of it, for a loop body whose template
+    # arguments hold a parenthesis before the function it belongs to (RangeBody<ordered_sum<
+    # glm::vec<3, double, (glm::qualifier)0>, School::mean_position() ...>).
+    for name in (full.split("(")[0], full):
+        for part, keys in PARTS:
+            if any(k in name for k in keys):
+                return part
     return "other core"
 
 
