@@ -23,7 +23,7 @@ float tail_beat_frequency(float speed, const FishTraits& fish, const Coefficient
 }
 
 void MotionBlock::set(int lane, const Kinematics& now, const FishTraits& fish, const NeighbourSums& senses,
-                      const UniformPair& rate_noise, const UniformPair& mean_noise) {
+                      std::uint64_t stream_key) {
   for (int a = 0; a < 3; ++a) {
     position[a][lane] = now.position[a];
     heading[a][lane] = now.heading[a];
@@ -46,10 +46,12 @@ void MotionBlock::set(int lane, const Kinematics& now, const FishTraits& fish, c
   visible[lane] = float(senses.visible);
   sensed[lane] = float(senses.sensed);
   escape_budget[lane] = 0.0f;
-  noise_u1[lane] = rate_noise.u1;
-  noise_u2[lane] = rate_noise.u2;
-  noise_u3[lane] = mean_noise.u1;
-  noise_u4[lane] = mean_noise.u2;
+  wander_key[lane] = stream_key;
+}
+
+void MotionBlock::set_noise(int draws, std::uint64_t counter) {
+  noise_draws = draws;
+  for (int k = 0; k < 4; ++k) noise_salt[k] = (counter + std::uint64_t(k)) * kCounterSpread;
 }
 
 Kinematics MotionBlock::get(int lane) const {
@@ -77,9 +79,10 @@ void MotionBlock::pad(int count) {
                        &personal_space[0][0], &personal_space[1][0], &personal_space[2][0], &separation[0][0],
                        &separation[1][0], &separation[2][0], &heading_sum[0][0],
                        &heading_sum[1][0], &heading_sum[2][0], &spring_sum[0][0], &spring_sum[1][0],
-                       &spring_sum[2][0], visible, sensed, centring_slack, escape_budget, noise_u1, noise_u2, noise_u3, noise_u4}) {
+                       &spring_sum[2][0], visible, sensed, centring_slack, escape_budget}) {
     for (int lane = count; lane < end; ++lane) field[lane] = field[0];
   }
+  for (int lane = count; lane < end; ++lane) wander_key[lane] = wander_key[0];
 }
 
 glm::quat body_orientation(const glm::vec3& heading, float yaw_rate, const Coefficients& c) {

@@ -3,12 +3,13 @@
 // must not instantiate inline code that the rest of the program could link to.
 #pragma once
 
+#include <cstdint>
+
 namespace shoal {
 
 struct Kinematics;
 struct FishTraits;
 struct NeighbourSums;
-struct UniformPair;
 
 /// 2 pi, in float.
 constexpr float kTwoPi = 6.283185307179586f;
@@ -68,16 +69,20 @@ struct MotionBlock {
   // (flee, surroundings.h); 0 for a fish no predator threatens.
   alignas(32) float escape_budget[kLanes];
   alignas(32) float steering[3][kLanes];
-  // The random turn's noise: two pairs of uniform numbers, u1 in (0, 1] and u2 in [0, 1)
-  // (random.h), that the locomotion kernel turns into two pairs of standard normal ones: the
-  // turn rate's (left, up) and, for a persistent turn (wander_time > 0), its mean's own part.
-  alignas(32) float noise_u1[kLanes];
-  alignas(32) float noise_u2[kLanes];
-  alignas(32) float noise_u3[kLanes];
-  alignas(32) float noise_u4[kLanes];
+  // The random turn's noise, which the locomotion kernel draws (motion_kernel_impl.h,
+  // wander_uniforms) from each fish's stream key (random.h's stream_key) and the substep's
+  // counters: noise_draws pairs of uniform numbers, each pair from two consecutive counters,
+  // noise_salt[k] the k-th counter times kCounterSpread (random_mix.h). 0 draws: no random turn;
+  // 1: the turn rate's (left, up); 2: for a persistent turn (wander_time > 0) its mean's own
+  // part too.
+  alignas(64) std::uint64_t wander_key[kLanes];
+  std::uint64_t noise_salt[4];
+  int noise_draws;
 
   void set(int lane, const Kinematics& now, const FishTraits& fish, const NeighbourSums& senses,
-           const UniformPair& rate_noise, const UniformPair& mean_noise);
+           std::uint64_t stream_key);
+  /// noise_draws and noise_salt for a substep whose first counter is `counter` (four a substep).
+  void set_noise(int draws, std::uint64_t counter);
   Kinematics get(int lane) const;
   void pad(int count);
 };

@@ -74,13 +74,31 @@ inline WanderStep wander_step(float dt_s, const Coefficients& c) {
   return {float(1.0 + e), float(s * std::sqrt(end_variance)), float(-e / x), float(s * coupled), float(s * own)};
 }
 
+// The random turn's uniform numbers for lanes [at, at + 8) (motion_block.h): per draw, two
+// floats of 24 bits from two consecutive counters of each fish's stream (random.h), u1 in
+// (0, 1], whose logarithm is finite, and u2 in [0, 1), each exact (a 24-bit integer times
+// 2^-24, and one minus it). A pair not drawn is u1 = 1, u2 = 0, for which Box-Muller's
+// radius is 0: no noise. Drawn here, eight fish at a time, the same bits as random.h's mixer
+// a fish at a time, which the school ran before the kernel: its four 64-bit mixes a fish took
+// 2.9 % of a step's time (measured by doing them twice). 10,000 fish, one thread pinned, in
+// turns (2026-12-21, 20 runs each): 0.966x the step time (median), 0.951x (least); 2,528 ->
+// 2,448 instructions a fish-step on the AVX2 path (bench/instructions.py).
+inline void wander_uniforms(const MotionBlock& b, int at, F8 u[4]) {
+  const F8 one = splat(1.0f), scale = splat(0x1.0p-24f);
+  for (int d = 0; d < 2; ++d) {
+    const bool drawn = d < b.noise_draws;
+    u[2 * d] = drawn ? one - bits24_lanes(b.wander_key + at, b.noise_salt[2 * d]) * scale : one;
+    u[2 * d + 1] = drawn ? bits24_lanes(b.wander_key + at, b.noise_salt[2 * d + 1]) * scale : splat(0.0f);
+  }
+}
+
 // Two standard normal numbers from two uniform ones (Box-Muller): r cos(2 pi u2) and
 // r sin(2 pi u2), r = sqrt(-2 ln u1); the second a third as large (the vertical: fish hold
 // their depth).
-inline void wander_normals(const float* u1, const float* u2, F8* left, F8* up) {
-  const F8 r = sqrt(splat(-2.0f) * log_pack(load(u1)));
+inline void wander_normals(F8 u1, F8 u2, F8* left, F8* up) {
+  const F8 r = sqrt(splat(-2.0f) * log_pack(u1));
   F8 sin_noise, cos_noise;
-  sin_cos(splat(kTwoPi) * load(u2), &sin_noise, &cos_noise);
+  sin_cos(splat(kTwoPi) * u2, &sin_noise, &cos_noise);
   *left = r * cos_noise;
   *up = (r * sin_noise) / splat(3.0f);
 }
@@ -135,9 +153,11 @@ inline void integrate_pack(MotionBlock& b, int at, float dt_s, float smoothing_s
   // The random turn, as the rate it turns the fish at (rad/s), left and up. A fish's
   // spontaneous turns last a while: the rate is an Ornstein-Uhlenbeck process, the persistent
   // turning walker Gautrais et al. (2009) found fish to follow (wander_step above).
+  F8 u[4];
+  wander_uniforms(b, at, u);
   F8 n1_left, n1_up, n2_left = zero, n2_up = zero;
-  wander_normals(b.noise_u1 + at, b.noise_u2 + at, &n1_left, &n1_up);
-  if (w.own != 0.0f) wander_normals(b.noise_u3 + at, b.noise_u4 + at, &n2_left, &n2_up);
+  wander_normals(u[0], u[1], &n1_left, &n1_up);
+  if (w.own != 0.0f) wander_normals(u[2], u[3], &n2_left, &n2_up);
   const F8 was_left = load(b.wander_rate[0] + at), was_up = load(b.wander_rate[1] + at);
   store(b.wander_rate[0] + at, splat(w.keep) * was_left + splat(w.kick) * n1_left);
   store(b.wander_rate[1] + at, splat(w.keep) * was_up + splat(w.kick) * n1_up);

@@ -8,11 +8,13 @@
 #include <cmath>
 #include <cstdint>
 
+#include "random_mix.h"
+
 namespace shoal {
 
 inline std::uint64_t mix64(std::uint64_t z) {
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  z = (z ^ (z >> 30)) * kMixMultiplier1;
+  z = (z ^ (z >> 27)) * kMixMultiplier2;
   return z ^ (z >> 31);
 }
 
@@ -23,12 +25,12 @@ inline std::uint64_t stream_key(std::uint64_t seed, std::uint64_t stream) {
 
 /// 64 random bits for (seed, stream, counter).
 inline std::uint64_t random_bits(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter) {
-  return mix64(stream_key(seed, stream) ^ (counter * 0x8cb92ba72f3d8dd7ULL));
+  return mix64(stream_key(seed, stream) ^ (counter * kCounterSpread));
 }
 
 /// 53 random bits from a stream's key as a double in [0, 1).
 inline double uniform_from_key(std::uint64_t key, std::uint64_t counter) {
-  return static_cast<double>(mix64(key ^ (counter * 0x8cb92ba72f3d8dd7ULL)) >> 11) * 0x1.0p-53;
+  return static_cast<double>(mix64(key ^ (counter * kCounterSpread)) >> 11) * 0x1.0p-53;
 }
 
 /// Uniform in [0, 1), 53 bits.
@@ -36,21 +38,9 @@ inline double random_uniform(std::uint64_t seed, std::uint64_t stream, std::uint
   return uniform_from_key(stream_key(seed, stream), counter);
 }
 
-/// Two uniform floats of 24 bits from two consecutive counters (counter and counter + 1) of a
-/// stream's key (stream_key), for Box-Muller in float: u1 in (0, 1], whose logarithm is
-/// finite, and u2 in [0, 1). Exact: a 24-bit integer times 2^-24, and one minus it.
-struct UniformPair {
-  float u1, u2;
-};
-/// u1 = 1 makes Box-Muller's radius 0: both normals 0, no noise.
-constexpr UniformPair kNoNoise{1.0f, 0.0f};
-inline UniformPair box_muller_uniforms_from_key(std::uint64_t key, std::uint64_t counter) {
-  const auto bits24 = [key](std::uint64_t k) { return float(mix64(key ^ (k * 0x8cb92ba72f3d8dd7ULL)) >> 40); };
-  return {1.0f - bits24(counter) * 0x1.0p-24f, bits24(counter + 1) * 0x1.0p-24f};
-}
-
 /// One standard normal by Box-Muller from two consecutive counters (counter and counter + 1):
-/// r cos(2 pi u2), r = sqrt(-2 ln u1), in double (for the spawn, not the step).
+/// r cos(2 pi u2), r = sqrt(-2 ln u1), in double (for the spawn, not the step; the step's random
+/// turn draws its own in float, eight fish at a time: motion_kernel_impl.h, wander_uniforms).
 inline double random_normal(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter) {
   const std::uint64_t key = stream_key(seed, stream);
   const double u1 = 1.0 - uniform_from_key(key, counter);  // (0, 1]: log is finite

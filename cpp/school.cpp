@@ -99,9 +99,8 @@ float School::centring_slack(const glm::vec3& position, int visible, const Schoo
 }
 
 void School::set_lane(MotionBlock* block, int lane, int i, const NeighbourSums& senses, const SchoolExtent& school,
-                      const Surroundings& around, const UniformPair& rate_noise,
-                      const UniformPair& mean_noise) const {
-  block->set(lane, state_[i], traits_[i], senses, rate_noise, mean_noise);
+                      const Surroundings& around) const {
+  block->set(lane, state_[i], traits_[i], senses, wander_keys_[i]);
   block->centring_slack[lane] = centring_slack(state_[i].position, senses.visible, school, around);
 }
 
@@ -242,15 +241,10 @@ void School::substep(float dt) {
     sense_neighbours(lists_.snapshot(), lists_.grid(), c_, begin, end, &senses_[begin], lists_.view());
     MotionBlock block;
     for (int a = 0; a < 3; ++a) block.centre[a] = school.centre[a];
+    block.set_noise(wander ? (persistent ? 2 : 1) : 0, counter);
     for (int s0 = begin; s0 < end; s0 += MotionBlock::kLanes) {
       const int n = std::min(MotionBlock::kLanes, end - s0);
-      for (int lane = 0; lane < n; ++lane) {
-        const int s = s0 + lane;
-        const int i = order[s];
-        const UniformPair rate = wander ? box_muller_uniforms_from_key(wander_keys_[i], counter) : kNoNoise;
-        const UniformPair mean = persistent ? box_muller_uniforms_from_key(wander_keys_[i], counter + 2) : kNoNoise;
-        set_lane(&block, lane, i, senses_[s], school, surroundings_, rate, mean);
-      }
+      for (int lane = 0; lane < n; ++lane) set_lane(&block, lane, order[s0 + lane], senses_[s0 + lane], school, surroundings_);
       block.pad(n);
       steer_block(&block, n, &order[s0], surroundings_);
       k.integrate(&block, n, dt, smoothing, c_);
@@ -456,11 +450,12 @@ SteeringBreakdown School::steering() const {
   const std::vector<int>& order = probe_grid_.order();
   MotionBlock block;
   for (int a = 0; a < 3; ++a) block.centre[a] = school.centre[a];
+  block.set_noise(0, 0);
   for (int s0 = 0; s0 < count(); s0 += MotionBlock::kLanes) {
     const int n = std::min(MotionBlock::kLanes, count() - s0);
     for (int lane = 0; lane < n; ++lane) {
       const int i = order[s0 + lane];
-      set_lane(&block, lane, i, senses[s0 + lane], school, around, kNoNoise, kNoNoise);  // steering only
+      set_lane(&block, lane, i, senses[s0 + lane], school, around);  // steering only: no noise drawn
     }
     block.pad(n);
     steer_block(&block, n, &order[s0], around);

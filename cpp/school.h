@@ -159,10 +159,10 @@ class School {
   // The steering of the first `count` fish of `block`, set and padded, fish[lane] their
   // indices: the school's requests, the scene's, and the allocation (motion_block.h).
   void steer_block(MotionBlock* block, int count, const int* fish, const Surroundings& around) const;
-  // Sets lane `lane` of `block` for fish i, with what it senses and its noise uniforms, and
-  // the radius inside which the centring force leaves it alone (centring_slack).
+  // Sets lane `lane` of `block` for fish i, with what it senses, its random turn's stream key,
+  // and the radius inside which the centring force leaves it alone (centring_slack).
   void set_lane(MotionBlock* block, int lane, int i, const NeighbourSums& senses, const SchoolExtent& school,
-                const Surroundings& around, const UniformPair& rate_noise, const UniformPair& mean_noise) const;
+                const Surroundings& around) const;
   // The radius (m) inside which the centring force leaves a fish at `position`, which sees
   // `visible` neighbours, alone: the school's, or infinite if an obstacle hides the centroid
   // from a fish with neighbours.

@@ -19,6 +19,8 @@
 
 #include <cstdint>
 
+#include "random_mix.h"
+
 namespace shoal {
 namespace {
 
@@ -172,6 +174,32 @@ inline MD4 operator<(D4 a, D4 b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_LT_OQ)};
 inline MD4 operator>(D4 a, D4 b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_GT_OQ)}; }
 inline MD4 and_not(MD4 a, MD4 b) { return {_mm256_andnot_pd(b.v, a.v)}; }
 inline D4 select(MD4 m, D4 a, D4 b) { return {_mm256_blendv_pd(b.v, a.v, m.v)}; }
+
+#if !defined(__AVX512DQ__)  // AVX-512 has a 64-bit multiply: simd_wide_avx512.h's bits24_lanes
+// a * b mod 2^64 in each of four 64-bit lanes, from 32 x 32 -> 64-bit products: AVX2 has no
+// 64-bit multiply. With a = a1 2^32 + a0, b likewise: a0 b0 + (a1 b0 + a0 b1) 2^32.
+inline __m256i multiply_lanes(__m256i a, std::uint64_t b) {
+  const __m256i b0 = _mm256_set1_epi64x(static_cast<long long>(b & 0xffffffffu));
+  const __m256i b1 = _mm256_set1_epi64x(static_cast<long long>(b >> 32));
+  const __m256i cross = _mm256_add_epi64(_mm256_mul_epu32(_mm256_srli_epi64(a, 32), b0), _mm256_mul_epu32(a, b1));
+  return _mm256_add_epi64(_mm256_mul_epu32(a, b0), _mm256_slli_epi64(cross, 32));
+}
+// random.h's mix64 of (key ^ salt), shifted right 40 bits, in four lanes.
+inline __m256i mixed_top24(const std::uint64_t* key, std::uint64_t salt) {
+  __m256i z = _mm256_xor_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(key)),
+                               _mm256_set1_epi64x(static_cast<long long>(salt)));
+  z = multiply_lanes(_mm256_xor_si256(z, _mm256_srli_epi64(z, 30)), kMixMultiplier1);
+  z = multiply_lanes(_mm256_xor_si256(z, _mm256_srli_epi64(z, 27)), kMixMultiplier2);
+  return _mm256_srli_epi64(_mm256_xor_si256(z, _mm256_srli_epi64(z, 31)), 40);
+}
+// Eight lanes of float(mix64(key[l] ^ salt) >> 40): 24-bit integers, exact in float.
+inline F8 bits24_lanes(const std::uint64_t* key, std::uint64_t salt) {
+  const __m256i low_words = _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6);  // each lane's value fits its low word
+  const __m256i a = _mm256_permutevar8x32_epi32(mixed_top24(key, salt), low_words);
+  const __m256i b = _mm256_permutevar8x32_epi32(mixed_top24(key + 4, salt), low_words);
+  return {_mm256_cvtepi32_ps(_mm256_permute2x128_si256(a, b, 0x20))};
+}
+#endif
 
 }  // namespace
 }  // namespace shoal

@@ -12,6 +12,8 @@
 
 #include <cstdint>
 
+#include "random.h"  // its inline functions may be compiled here: this is the baseline's flags
+
 namespace shoal {
 namespace {
 
@@ -179,6 +181,14 @@ inline MD4 and_not(MD4 a, MD4 b) { return {_mm_andnot_pd(b.lo, a.lo), _mm_andnot
 inline D4 select(MD4 m, D4 a, D4 b) {
   return {_mm_or_pd(_mm_and_pd(m.lo, a.lo), _mm_andnot_pd(m.lo, b.lo)),
           _mm_or_pd(_mm_and_pd(m.hi, a.hi), _mm_andnot_pd(m.hi, b.hi))};
+}
+
+// Eight lanes of float(mix64(key[l] ^ salt) >> 40) (24-bit integers, exact in float), lane by
+// lane: SSE2 has no 64-bit multiply.
+inline F8 bits24_lanes(const std::uint64_t* key, std::uint64_t salt) {
+  alignas(16) float out[8];
+  for (int l = 0; l < 8; ++l) out[l] = float(mix64(key[l] ^ salt) >> 40);
+  return load(out);
 }
 
 }  // namespace

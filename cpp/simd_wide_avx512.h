@@ -24,6 +24,8 @@
 
 #include <cstdint>
 
+#include "random_mix.h"
+
 namespace shoal {
 namespace {
 
@@ -42,6 +44,16 @@ inline MD8 operator<(D8 a, D8 b) { return {_mm512_cmp_pd_mask(a.v, b.v, _CMP_LT_
 inline MD8 operator>(D8 a, D8 b) { return {_mm512_cmp_pd_mask(a.v, b.v, _CMP_GT_OQ)}; }
 inline MD8 and_not(MD8 a, MD8 b) { return {__mmask8(a.k & ~b.k)}; }  // a & ~b
 inline D8 select(MD8 m, D8 a, D8 b) { return {_mm512_mask_blend_pd(m.k, b.v, a.v)}; }  // m ? a : b
+
+// Eight lanes of float(mix64(key[l] ^ salt) >> 40) (random.h's mixer, 24-bit integers, exact
+// in float), in one 512-bit register of 64-bit lanes.
+inline F8 bits24_lanes(const std::uint64_t* key, std::uint64_t salt) {
+  __m512i z = _mm512_xor_si512(_mm512_loadu_si512(key), _mm512_set1_epi64(static_cast<long long>(salt)));
+  z = _mm512_mullo_epi64(_mm512_xor_si512(z, _mm512_srli_epi64(z, 30)), _mm512_set1_epi64(static_cast<long long>(kMixMultiplier1)));
+  z = _mm512_mullo_epi64(_mm512_xor_si512(z, _mm512_srli_epi64(z, 27)), _mm512_set1_epi64(static_cast<long long>(kMixMultiplier2)));
+  z = _mm512_srli_epi64(_mm512_xor_si512(z, _mm512_srli_epi64(z, 31)), 40);
+  return {_mm512_cvtepi64_ps(z)};
+}
 
 }  // namespace
 }  // namespace shoal

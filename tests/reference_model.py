@@ -37,7 +37,7 @@ def random_uniform(seed: int, stream: int, counter: int) -> float:
 
 
 def random_box_muller_normals(seed: int, stream: int, counter: int) -> tuple:
-    """The heading noise: Box-Muller from two 24-bit uniforms (box_muller_uniforms_from_key)."""
+    """The heading noise: Box-Muller from two 24-bit uniforms (motion_kernel_impl.h, wander_uniforms)."""
     u1 = 1.0 - (random_bits(seed, stream, counter) >> 40) * 2.0**-24
     u2 = (random_bits(seed, stream, counter + 1) >> 40) * 2.0**-24
     r = np.sqrt(-2.0 * np.log(u1))
