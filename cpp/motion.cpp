@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 #include "neighbour_kernel.h"
 #include "random.h"
@@ -22,16 +23,26 @@ float tail_beat_frequency(float speed, const FishTraits& fish, const Coefficient
   return std::min(std::max(f, c.min_frequency), c.max_frequency);
 }
 
-void MotionBlock::set(int lane, const Kinematics& now, const FishTraits& fish, const NeighbourSums& senses,
-                      std::uint64_t stream_key) {
+// The neighbour kernel writes field f of lane k at senses()[f * kSenseStride + k]
+// (neighbour_kernel.h): the block's arrays of sums must lie in SenseField's order, kLanes apart.
+static_assert(MotionBlock::kLanes == kSenseStride, "a block's lanes are the kernel's stride");
+#define SHOAL_SENSE_AT(member, field)                                                                      \
+  static_assert(offsetof(MotionBlock, member) == offsetof(MotionBlock, nearest_offset) +                  \
+                                                     sizeof(float) * kSenseStride * (field),                \
+                "MotionBlock::" #member " is not where SenseField puts it")
+SHOAL_SENSE_AT(nearest_distance2, kNearestDistance2);
+SHOAL_SENSE_AT(personal_space, kPersonalX);
+SHOAL_SENSE_AT(separation, kSeparationX);
+SHOAL_SENSE_AT(heading_sum, kHeadingSumX);
+SHOAL_SENSE_AT(spring_sum, kSpringSumX);
+SHOAL_SENSE_AT(visible, kVisible);
+SHOAL_SENSE_AT(sensed, kSensed);
+#undef SHOAL_SENSE_AT
+
+void MotionBlock::set(int lane, const Kinematics& now, const FishTraits& fish, std::uint64_t stream_key) {
   for (int a = 0; a < 3; ++a) {
     position[a][lane] = now.position[a];
     heading[a][lane] = now.heading[a];
-    nearest_offset[a][lane] = senses.nearest_offset[a];
-    personal_space[a][lane] = senses.personal_space[a];
-    separation[a][lane] = senses.separation[a];
-    heading_sum[a][lane] = senses.heading_sum[a];
-    spring_sum[a][lane] = senses.spring_sum[a];
   }
   speed[lane] = now.speed;
   phase[lane] = now.phase;
@@ -42,9 +53,6 @@ void MotionBlock::set(int lane, const Kinematics& now, const FishTraits& fish, c
   wander_rate[1][lane] = now.wander_up;
   length[lane] = fish.length;
   swimming_number[lane] = fish.swimming_number;
-  nearest_distance2[lane] = senses.nearest_distance2;
-  visible[lane] = float(senses.visible);
-  sensed[lane] = float(senses.sensed);
   escape_budget[lane] = 0.0f;
   wander_key[lane] = stream_key;
 }

@@ -9,7 +9,6 @@ namespace shoal {
 
 struct Kinematics;
 struct FishTraits;
-struct NeighbourSums;
 
 /// 2 pi, in float.
 constexpr float kTwoPi = 6.283185307179586f;
@@ -48,11 +47,12 @@ struct MotionBlock {
   alignas(32) float wander_rate[2][kLanes];  // rad/s, the random turn rate, left and up
   alignas(32) float length[kLanes];           // m
   alignas(32) float swimming_number[kLanes];  // Sw
-  // What the fish senses of its neighbours (NeighbourSums, neighbour_kernel.h).
+  // What the fish senses of its neighbours, written here by the neighbour kernel (senses(),
+  // SenseField, neighbour_kernel.h).
   alignas(32) float nearest_offset[3][kLanes];  // m
   alignas(32) float nearest_distance2[kLanes];  // m^2
   alignas(32) float personal_space[3][kLanes];
-  alignas(32) float separation[3][kLanes];  // m, added to the position (NeighbourSums)
+  alignas(32) float separation[3][kLanes];  // m, added to the position
   alignas(32) float heading_sum[3][kLanes];
   alignas(32) float spring_sum[3][kLanes];  // m
   alignas(32) float visible[kLanes];        // a count, exact in float
@@ -79,8 +79,11 @@ struct MotionBlock {
   std::uint64_t noise_salt[4];
   int noise_draws;
 
-  void set(int lane, const Kinematics& now, const FishTraits& fish, const NeighbourSums& senses,
-           std::uint64_t stream_key);
+  /// Where the neighbour kernel writes the block's lanes' sums (neighbour_kernel.h, SenseField):
+  /// nearest_offset to sensed, which lie in that order, kLanes apart (motion.cpp checks).
+  float* senses() { return &nearest_offset[0][0]; }
+  /// Lane `lane`'s state, traits and random-turn stream key (what it senses is already there).
+  void set(int lane, const Kinematics& now, const FishTraits& fish, std::uint64_t stream_key);
   /// noise_draws and noise_salt for a substep whose first counter is `counter` (four a substep).
   void set_noise(int draws, std::uint64_t counter);
   Kinematics get(int lane) const;

@@ -75,16 +75,26 @@ struct NeighbourData {
 /// least gap between two axes side by side is 0.15 L, one above the other 0.25 L.
 constexpr float kClearanceRoom = 0.04f;
 
-/// Sums over the neighbours within perception range.
-struct NeighbourSums {
-  float nearest_offset[3];   // m, toward the nearest neighbour
-  float nearest_distance2;   // m^2, infinity if none
-  float personal_space[3];   // sum of the pushes out of personal space, each of size <= 1
-  float separation[3];       // m, the move out of bodies closer than the least clearance now
-  float heading_sum[3];      // visible neighbours' headings
-  float spring_sum[3];       // m, visible neighbours' f(r) = (|r| - D) r / |r|
-  int visible;               // within the field of view
-  int sensed;                // in every direction
+/// Sums over the neighbours within perception range, as the kernel writes them: field f of the
+/// k-th fish of a call at sums[f * kSenseStride + k], a struct of arrays, which is how a motion
+/// block holds them (MotionBlock::senses): the kernel writes straight into the block that steers
+/// and moves the fish, and nothing is copied in between. (The block's lanes were filled from an
+/// array of structs of these sums, with each fish's state, value by value: 4.4 % of a step's
+/// time, measured by doing it twice, and the sums are 18 of a fish's 33 values. Written in
+/// place: 2,447 -> 2,421 instructions a fish-step at 10,000 fish; one thread pinned, in turns,
+/// 0.984x the step time (median of 16 runs), 0.971x (least); 2026-12-21.)
+enum SenseField {
+  kNearestX, kNearestY, kNearestZ,           // m, toward the nearest neighbour (0 if none)
+  kNearestDistance2,                         // m^2, infinity if none
+  kPersonalX, kPersonalY, kPersonalZ,        // sum of the pushes out of personal space, each of size <= 1
+  kSeparationX, kSeparationY, kSeparationZ,  // m, the move out of bodies closer than the least clearance now
+  kHeadingSumX, kHeadingSumY, kHeadingSumZ,  // visible neighbours' headings
+  kSpringSumX, kSpringSumY, kSpringSumZ,     // m, visible neighbours' f(r) = (|r| - D) r / |r|
+  kVisible,                                  // within the field of view (a count, exact in float)
+  kSensed,                                   // in every direction (likewise)
+  kSenseFields
 };
+/// Fish a call may sense: a motion block's lanes (MotionBlock::kLanes).
+constexpr int kSenseStride = 64;
 
 }  // namespace shoal

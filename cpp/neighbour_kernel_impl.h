@@ -60,6 +60,9 @@ struct Self {
   int slot;  // its own
 };
 
+// Fish `fish`'s sum `field` in the kernel's output (neighbour_kernel.h).
+inline float& sum_at(float* out, int field, int fish) { return out[field * kSenseStride + fish]; }
+
 // Running sums of stage B, lane by lane.
 struct LaneSums {
   F8 heading[3];
@@ -174,7 +177,7 @@ inline F8 body_reach(F8 ax, F8 ay, F8 az, F8 hx, F8 hy, F8 hz, float w, float h)
 
 // Stage C over the candidates gathered: closest points, then the pushes, eight at a time, each
 // added to its fish's sum in list order. Empties the buffer.
-inline void contacts(Contacts& k, const NeighbourData& data, NeighbourSums* out) {
+inline void contacts(Contacts& k, const NeighbourData& data, float* out) {
   const int n = k.n;
   if (n == 0) return;
   const int padded = (n + kLanes - 1) / kLanes * kLanes;
@@ -272,9 +275,13 @@ inline void contacts(Contacts& k, const NeighbourData& data, NeighbourSums* out)
     store(move[2], -az * shortfall);
     const int lanes = n - q < kLanes ? n - q : kLanes;
     for (int l = 0; l < lanes; ++l) {
-      NeighbourSums& o = out[k.owner[q + l]];
-      for (int a = 0; a < 3; ++a) o.personal_space[a] += term[a][l];
-      for (int a = 0; a < 3; ++a) o.separation[a] += move[a][l];
+      // (The terms read before the sums are written: the sums are floats too, which the
+      // compiler would otherwise take as perhaps the same memory, and read the terms again.)
+      float add[6];
+      for (int a = 0; a < 3; ++a) add[a] = term[a][l], add[3 + a] = move[a][l];
+      float* const o = out + k.owner[q + l];
+      for (int a = 0; a < 3; ++a) o[(kPersonalX + a) * kSenseStride] += add[a];
+      for (int a = 0; a < 3; ++a) o[(kSeparationX + a) * kSenseStride] += add[3 + a];
     }
   }
   k.n = 0;
@@ -282,7 +289,7 @@ inline void contacts(Contacts& k, const NeighbourData& data, NeighbourSums* out)
 
 // Stage B over list entries [0, n).
 inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, int n, LaneSums& sums, int owner,
-                         NeighbourSums* out) {
+                         float* out) {
   Contacts& k = b.contacts;
   if (k.n + n + kLanes > kContactCapacity) contacts(k, data, out);  // room for every entry
   const F8 zero = splat(0.0f);
@@ -408,7 +415,7 @@ inline int first_lanes(int remaining) {
 
 // Stage A's batch is full: stage B over its whole packs of eight, the rest kept for the next.
 inline void flush_whole_packs(const NeighbourData& data, const Self& f, Scratch& b, int* n, int* base,
-                              LaneSums& sums, int owner, NeighbourSums* out) {
+                              LaneSums& sums, int owner, float* out) {
   const int done = *n / kLanes * kLanes;
   sensed_batch(data, f, b, done, sums, owner, out);
   for (int k = done; k < *n; ++k) b.j[k - done] = b.j[k];
@@ -419,7 +426,7 @@ inline void flush_whole_packs(const NeighbourData& data, const Self& f, Scratch&
 // Stage A for one fish: the candidates in the grid rows round it, within its perception
 // radius, left-packed into the batch; full batches go through stage B as they fill.
 inline void sense_one(const NeighbourData& data, const Self& f, Scratch& b, LaneSums& sums, int owner,
-                      NeighbourSums* out) {
+                      float* out) {
   const float* const xs = data.x;
   const float* const ys = data.y;
   const float* const zs = data.z;
@@ -450,13 +457,13 @@ inline void sense_one(const NeighbourData& data, const Self& f, Scratch& b, Lane
   grid_for_each_run(data.grid, f.p, radius, scan_run);
   fill_ints(b.j + n, f.slot << kRecordShift);  // the last pack's lanes past the end: masked
   sensed_batch(data, f, b, n, sums, owner, out);
-  out[owner].sensed = base + n;
+  sum_at(out, kSensed, owner) = float(base + n);
 }
 
 // Stage A from the fish's Verlet list instead of the grid: the entries within its perception
 // radius, the same test as sense_one's, left-packed into the batch in list order.
 inline void sense_from_list(const NeighbourData& data, const Self& f, Scratch& b, LaneSums& sums, int owner,
-                            NeighbourSums* out) {
+                            float* out) {
   const int slot = f.slot;
   const int* const list = data.lists.blocks[slot / kListBlock] + data.lists.begin[slot];
   const int size = data.lists.size[slot];
@@ -476,7 +483,7 @@ inline void sense_from_list(const NeighbourData& data, const Self& f, Scratch& b
   }
   fill_ints(b.j + n, f.slot << kRecordShift);  // the last pack's lanes past the end: masked
   sensed_batch(data, f, b, n, sums, owner, out);
-  out[owner].sensed = base + n;
+  sum_at(out, kSensed, owner) = float(base + n);
 }
 
 // The slots j within radius + skin[j] (m) of slot `slot`'s position (all but those at distance
@@ -508,7 +515,7 @@ int list_neighbours_impl(const NeighbourData& data, int slot, float radius, cons
 }
 
 // The sums for the fish in sorted slots [begin, end): each senses from its own slot.
-void sense_neighbours_impl(const NeighbourData& data, int begin, int end, NeighbourSums* out) {
+void sense_neighbours_impl(const NeighbourData& data, int begin, int end, float* out) {
   Scratch b;
   b.contacts.n = 0;
   for (int s = begin; s < end; ++s) {
@@ -534,8 +541,8 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, Neighb
     for (int a = 0; a < 3; ++a) sums.heading[a] = sums.spring[a] = zero;
     sums.nearest_d2 = splat(__builtin_inff());
     sums.nearest_record = zero;
-    NeighbourSums& o = out[s - begin];
-    for (int a = 0; a < 3; ++a) o.personal_space[a] = o.separation[a] = 0.0f;  // stage C adds, perhaps later
+    const int w = s - begin;
+    for (int a = 0; a < 3; ++a) sum_at(out, kPersonalX + a, w) = sum_at(out, kSeparationX + a, w) = 0.0f;  // stage C adds, perhaps later
     if (data.lists.blocks != nullptr) {
       sense_from_list(data, f, b, sums, s - begin, out);
     } else {
@@ -544,8 +551,8 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, Neighb
     if ((s - begin) % kGroup == kGroup - 1) contacts(b.contacts, data, out);
 
     for (int a = 0; a < 3; ++a) {
-      o.heading_sum[a] = lane_sum(sums.heading[a]);
-      o.spring_sum[a] = lane_sum(sums.spring[a]);
+      sum_at(out, kHeadingSumX + a, w) = lane_sum(sums.heading[a]);
+      sum_at(out, kSpringSumX + a, w) = lane_sum(sums.spring[a]);
     }
     // The nearest: the smallest distance, and of the lanes at it the lowest slot. (Each lane
     // keeps the first of its own at its smallest distance, and a list runs up the slots, the
@@ -562,10 +569,10 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, Neighb
       const int other = offset[__builtin_ctz(at)];
       j = other < j ? other : j;
     }
-    o.nearest_distance2 = nearest_d2;
+    sum_at(out, kNearestDistance2, w) = nearest_d2;
     const float* nearest = record_at(reinterpret_cast<const char*>(data.record), j);  // in cache since stage B
-    for (int a = 0; a < 3; ++a) o.nearest_offset[a] = any ? nearest[kRecordX + a] - f.p[a] : 0.0f;
-    o.visible = sums.visible;
+    for (int a = 0; a < 3; ++a) sum_at(out, kNearestX + a, w) = any ? nearest[kRecordX + a] - f.p[a] : 0.0f;
+    sum_at(out, kVisible, w) = float(sums.visible);
   }
   contacts(b.contacts, data, out);
 }

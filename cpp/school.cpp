@@ -98,10 +98,9 @@ float School::centring_slack(const glm::vec3& position, int visible, const Schoo
   return std::numeric_limits<float>::infinity();
 }
 
-void School::set_lane(MotionBlock* block, int lane, int i, const NeighbourSums& senses, const SchoolExtent& school,
-                      const Surroundings& around) const {
-  block->set(lane, state_[i], traits_[i], senses, wander_keys_[i]);
-  block->centring_slack[lane] = centring_slack(state_[i].position, senses.visible, school, around);
+void School::set_lane(MotionBlock* block, int lane, int i, const SchoolExtent& school, const Surroundings& around) const {
+  block->set(lane, state_[i], traits_[i], wander_keys_[i]);
+  block->centring_slack[lane] = centring_slack(state_[i].position, int(block->visible[lane]), school, around);
 }
 
 void School::steer_block(MotionBlock* block, int count, const int* fish, const Surroundings& around) const {
@@ -222,7 +221,7 @@ void School::substep(float dt) {
     renumber(lists_.order());
     lists_.adopt_slot_order(*pool_);
   }
-  senses_.resize(count());
+  sensed_.resize(count());
   const SchoolExtent school = extent(mean);
   glm::vec3 target;
   surroundings_.goal_direction = goal_heading(school.centre, &surroundings_.goal_reach, &target);
@@ -238,13 +237,17 @@ void School::substep(float dt) {
   const std::vector<int>& order = lists_.order();
   const Kernels& k = kernels();
   pool_->parallel_for(count(), [&](int begin, int end) {
-    sense_neighbours(lists_.snapshot(), lists_.grid(), c_, begin, end, &senses_[begin], lists_.view());
     MotionBlock block;
     for (int a = 0; a < 3; ++a) block.centre[a] = school.centre[a];
     block.set_noise(wander ? (persistent ? 2 : 1) : 0, counter);
+    float* const senses = block.senses();
     for (int s0 = begin; s0 < end; s0 += MotionBlock::kLanes) {
       const int n = std::min(MotionBlock::kLanes, end - s0);
-      for (int lane = 0; lane < n; ++lane) set_lane(&block, lane, order[s0 + lane], senses_[s0 + lane], school, surroundings_);
+      sense_neighbours(lists_.snapshot(), lists_.grid(), c_, s0, s0 + n, senses, lists_.view());
+      for (int lane = 0; lane < n; ++lane) {
+        set_lane(&block, lane, order[s0 + lane], school, surroundings_);
+        sensed_[s0 + lane] = block.sensed[lane];
+      }
       block.pad(n);
       steer_block(&block, n, &order[s0], surroundings_);
       k.integrate(&block, n, dt, smoothing, c_);
@@ -397,12 +400,12 @@ void School::write_wander_rates(float* out) const {
 }
 
 void School::write_sensed(float* out) const {
-  if (int(senses_.size()) != count()) {  // no substep yet
+  if (int(sensed_.size()) != count()) {  // no substep yet
     for (int i = 0; i < count(); ++i) out[i] = 0.0f;
     return;
   }
   const std::vector<int>& order = lists_.order();
-  for (int s = 0; s < count(); ++s) out[fish_[order[s]]] = float(senses_[s].sensed);
+  for (int s = 0; s < count(); ++s) out[fish_[order[s]]] = sensed_[s];
 }
 
 void School::set_state(const float* positions, const float* velocities) {
@@ -437,8 +440,6 @@ void School::set_phases(const float* phases) {
 
 SteeringBreakdown School::steering() const {
   build_probe(c_.perception_radius * max_length_);
-  std::vector<NeighbourSums> senses(count());
-  sense_neighbours(probe_snapshot_, probe_grid_, c_, 0, count(), senses.data());
   const SchoolExtent school = extent(mean_position());
   Surroundings around = surroundings_;
   glm::vec3 target;
@@ -451,12 +452,11 @@ SteeringBreakdown School::steering() const {
   MotionBlock block;
   for (int a = 0; a < 3; ++a) block.centre[a] = school.centre[a];
   block.set_noise(0, 0);
+  float* const senses = block.senses();
   for (int s0 = 0; s0 < count(); s0 += MotionBlock::kLanes) {
     const int n = std::min(MotionBlock::kLanes, count() - s0);
-    for (int lane = 0; lane < n; ++lane) {
-      const int i = order[s0 + lane];
-      set_lane(&block, lane, i, senses[s0 + lane], school, around);  // steering only: no noise drawn
-    }
+    sense_neighbours(probe_snapshot_, probe_grid_, c_, s0, s0 + n, senses);
+    for (int lane = 0; lane < n; ++lane) set_lane(&block, lane, order[s0 + lane], school, around);  // steering only: no noise drawn
     block.pad(n);
     steer_block(&block, n, &order[s0], around);
     for (int lane = 0; lane < n; ++lane) {
@@ -467,7 +467,7 @@ SteeringBreakdown School::steering() const {
         for (int a = 0; a < 3; ++a) (*fields[q])[a] = block.request[q][a][lane];
       }
       for (int a = 0; a < 3; ++a) out.allocated[i][a] = block.steering[a][lane];
-      r.neighbours = senses[s0 + lane].sensed;
+      r.neighbours = int(block.sensed[lane]);
     }
   }
   return out;

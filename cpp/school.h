@@ -159,10 +159,10 @@ class School {
   // The steering of the first `count` fish of `block`, set and padded, fish[lane] their
   // indices: the school's requests, the scene's, and the allocation (motion_block.h).
   void steer_block(MotionBlock* block, int count, const int* fish, const Surroundings& around) const;
-  // Sets lane `lane` of `block` for fish i, with what it senses, its random turn's stream key,
-  // and the radius inside which the centring force leaves it alone (centring_slack).
-  void set_lane(MotionBlock* block, int lane, int i, const NeighbourSums& senses, const SchoolExtent& school,
-                const Surroundings& around) const;
+  // Sets lane `lane` of `block` for fish i, whose senses the neighbour kernel has written into
+  // the block: its state, its random turn's stream key, and the radius inside which the
+  // centring force leaves it alone (centring_slack).
+  void set_lane(MotionBlock* block, int lane, int i, const SchoolExtent& school, const Surroundings& around) const;
   // The radius (m) inside which the centring force leaves a fish at `position`, which sees
   // `visible` neighbours, alone: the school's, or infinite if an obstacle hides the centroid
   // from a fish with neighbours.
@@ -218,7 +218,7 @@ class School {
   double time_s_ = 0.0;
   std::uint64_t substep_ = 0;
   NeighbourLists lists_;                       // what the step senses through
-  std::vector<NeighbourSums> senses_;          // per slot of lists_, for the substep under way
+  std::vector<float> sensed_;                  // per slot of lists_: how many each fish sensed, the last substep
   mutable std::vector<glm::dvec3> block_sums_;  // mean_position()'s, per block of fish
   mutable UniformGrid probe_grid_;             // for steering() and neighbours(): never the step's
   mutable Snapshot probe_snapshot_;

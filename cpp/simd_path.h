@@ -20,8 +20,9 @@ namespace shoal {
 /// called, only after the CPU check.
 struct Kernels {
   const char* name;  // "baseline", "avx2" or "avx512"
-  /// The sums of the fish in sorted slots [begin, end), into out[0, end - begin).
-  void (*sense_neighbours)(const NeighbourData& data, int begin, int end, NeighbourSums* out);
+  /// The sums of the fish in sorted slots [begin, end), at most kSenseStride of them, into out
+  /// (neighbour_kernel.h, SenseField: field f of fish begin + k at out[f * kSenseStride + k]).
+  void (*sense_neighbours)(const NeighbourData& data, int begin, int end, float* out);
   /// The slots j within radius + skin[j] (m) of `slot` (excluding any at distance zero) through the
   /// grid, into out[0, capacity) as record offsets (j << kRecordShift, neighbour_kernel.h); returns
   /// how many there are: all were written if that plus kLanes is at most `capacity`. max_skin (m)

@@ -19,7 +19,7 @@ NeighbourData neighbour_data(const Snapshot& s, const UniformGrid& grid, const C
 }
 
 void sense_neighbours(const Snapshot& s, const UniformGrid& grid, const Coefficients& c, int begin, int end,
-                      NeighbourSums* out, const NeighbourListView& lists) {
+                      float* out, const NeighbourListView& lists) {
   kernels().sense_neighbours(neighbour_data(s, grid, c, lists), begin, end, out);
 }
 

@@ -70,10 +70,11 @@ struct SchoolExtent {
 NeighbourData neighbour_data(const Snapshot& snapshot, const UniformGrid& grid, const Coefficients& c,
                              const NeighbourListView& lists = NeighbourListView());
 
-/// What the fish in sorted slots [begin, end) sense of their neighbours, into out[0, end -
-/// begin): through the SIMD neighbour kernel (neighbour_kernel.h, simd_path.h), from each
-/// fish's Verlet list if `lists` has some (neighbour_lists.h), else from the grid.
+/// What the fish in sorted slots [begin, end), at most kSenseStride of them, sense of their
+/// neighbours, into a motion block (MotionBlock::senses: lanes [0, end - begin)): through the
+/// SIMD neighbour kernel (neighbour_kernel.h, simd_path.h), from each fish's Verlet list if
+/// `lists` has some (neighbour_lists.h), else from the grid.
 void sense_neighbours(const Snapshot& snapshot, const UniformGrid& grid, const Coefficients& c, int begin, int end,
-                      NeighbourSums* out, const NeighbourListView& lists = NeighbourListView());
+                      float* out, const NeighbourListView& lists = NeighbourListView());
 
 }  // namespace shoal
