@@ -42,7 +42,7 @@ PARTS = [
                       "NeighbourLists::rebuild", "NeighbourLists::set_skins", "School::renumber",
                       "NeighbourLists::adopt_slot_order"]),
     ("snapshot and skin test", ["fill_snapshot", "NeighbourLists::moved_beyond_skin", "NeighbourLists::update"]),
-    ("steering and locomotion", ["integrate_impl", "integrate_pack", "steer_pack", "steer_impl", "allocate_impl", "MotionBlock::",
+    ("steering and locomotion", ["integrate_impl", "integrate_pack", "load_state_impl", "store_state_impl", "steer_pack", "steer_impl", "allocate_impl", "MotionBlock::",
                                  "School::set_lane", "School::substep", "School::centring_slack",
                                  "box_muller", "turn_instead_of_brake", "boundary_push"]),
     ("school-level", ["School::step", "School::extent", "School::"]),

@@ -39,7 +39,30 @@ SHOAL_SENSE_AT(visible, kVisible);
 SHOAL_SENSE_AT(sensed, kSensed);
 #undef SHOAL_SENSE_AT
 
-void MotionBlock::set(int lane, const Kinematics& now, const FishTraits& fish, std::uint64_t stream_key) {
+// Kernels::load_state and store_state copy a fish's Kinematics as kStateFloats floats into the
+// block's state arrays, which lie in the same order, kLanes apart.
+static_assert(sizeof(Kinematics) == MotionBlock::kStateFloats * sizeof(float) && offsetof(Kinematics, position) == 0 &&
+                  offsetof(Kinematics, heading) == 3 * sizeof(float) && offsetof(Kinematics, speed) == 6 * sizeof(float) &&
+                  offsetof(Kinematics, phase) == 7 * sizeof(float) && offsetof(Kinematics, yaw_rate) == 8 * sizeof(float) &&
+                  offsetof(Kinematics, turning_round) == 9 * sizeof(float) &&
+                  offsetof(Kinematics, fast_start) == 10 * sizeof(float) &&
+                  offsetof(Kinematics, wander_left) == 11 * sizeof(float) &&
+                  offsetof(Kinematics, wander_up) == 12 * sizeof(float),
+              "Kinematics is kStateFloats floats in the block's order");
+#define SHOAL_STATE_AT(member, field)                                                                      \
+  static_assert(offsetof(MotionBlock, member) == sizeof(float) * MotionBlock::kLanes * (field),              \
+                "MotionBlock::" #member " is not where the state's floats put it")
+SHOAL_STATE_AT(position, 0);
+SHOAL_STATE_AT(heading, 3);
+SHOAL_STATE_AT(speed, 6);
+SHOAL_STATE_AT(phase, 7);
+SHOAL_STATE_AT(yaw_rate, 8);
+SHOAL_STATE_AT(turning_round, 9);
+SHOAL_STATE_AT(fast_start, 10);
+SHOAL_STATE_AT(wander_rate, 11);
+#undef SHOAL_STATE_AT
+
+void MotionBlock::set_state(int lane, const Kinematics& now) {
   for (int a = 0; a < 3; ++a) {
     position[a][lane] = now.position[a];
     heading[a][lane] = now.heading[a];
@@ -51,6 +74,9 @@ void MotionBlock::set(int lane, const Kinematics& now, const FishTraits& fish, s
   fast_start[lane] = now.fast_start;
   wander_rate[0][lane] = now.wander_left;
   wander_rate[1][lane] = now.wander_up;
+}
+
+void MotionBlock::set_fish(int lane, const FishTraits& fish, std::uint64_t stream_key) {
   length[lane] = fish.length;
   swimming_number[lane] = fish.swimming_number;
   escape_budget[lane] = 0.0f;

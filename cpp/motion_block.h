@@ -36,7 +36,10 @@ constexpr float kFastStartTurnRate = 100.0f;  // rad/s
 /// lanes past the last fish with copies of the first, so that they compute finite numbers.
 struct MotionBlock {
   static constexpr int kLanes = 64;  // a multiple of 8
-  // The state, in and out.
+  // The state, in and out: kStateFloats arrays, in the order of Kinematics' floats (motion.h),
+  // kLanes apart from state() (motion.cpp checks), which Kernels::load_state and store_state
+  // copy eight fish at a time.
+  static constexpr int kStateFloats = 13;
   alignas(32) float position[3][kLanes];  // m
   alignas(32) float heading[3][kLanes];   // unit
   alignas(32) float speed[kLanes];        // m/s
@@ -82,8 +85,12 @@ struct MotionBlock {
   /// Where the neighbour kernel writes the block's lanes' sums (neighbour_kernel.h, SenseField):
   /// nearest_offset to sensed, which lie in that order, kLanes apart (motion.cpp checks).
   float* senses() { return &nearest_offset[0][0]; }
-  /// Lane `lane`'s state, traits and random-turn stream key (what it senses is already there).
-  void set(int lane, const Kinematics& now, const FishTraits& fish, std::uint64_t stream_key);
+  float* state() { return &position[0][0]; }
+  const float* state() const { return &position[0][0]; }
+  /// Lane `lane`'s state (or Kernels::load_state for eight fish at a time).
+  void set_state(int lane, const Kinematics& now);
+  /// Lane `lane`'s traits and random-turn stream key (what it senses is already there).
+  void set_fish(int lane, const FishTraits& fish, std::uint64_t stream_key);
   /// noise_draws and noise_salt for a substep whose first counter is `counter` (four a substep).
   void set_noise(int draws, std::uint64_t counter);
   Kinematics get(int lane) const;

@@ -98,8 +98,10 @@ float School::centring_slack(const glm::vec3& position, int visible, const Schoo
   return std::numeric_limits<float>::infinity();
 }
 
-void School::set_lane(MotionBlock* block, int lane, int i, const SchoolExtent& school, const Surroundings& around) const {
-  block->set(lane, state_[i], traits_[i], wander_keys_[i]);
+void School::set_lane(MotionBlock* block, int lane, int i, const SchoolExtent& school, const Surroundings& around,
+                      bool state) const {
+  if (state) block->set_state(lane, state_[i]);
+  block->set_fish(lane, traits_[i], wander_keys_[i]);
   block->centring_slack[lane] = centring_slack(state_[i].position, int(block->visible[lane]), school, around);
 }
 
@@ -244,16 +246,21 @@ void School::substep(float dt) {
     for (int s0 = begin; s0 < end; s0 += MotionBlock::kLanes) {
       const int n = std::min(MotionBlock::kLanes, end - s0);
       sense_neighbours(lists_.snapshot(), lists_.grid(), c_, s0, s0 + n, senses, lists_.view());
+      // Fish s0 .. s0 + n - 1 in turn, as between rebuilds: their states are copied eight at a time.
+      bool in_turn = true;
+      for (int lane = 0; lane < n; ++lane) in_turn &= order[s0 + lane] == s0 + lane;
+      if (in_turn) k.load_state(&block, n, &state_[s0].position.x);
       for (int lane = 0; lane < n; ++lane) {
-        set_lane(&block, lane, order[s0 + lane], school, surroundings_);
+        set_lane(&block, lane, order[s0 + lane], school, surroundings_, /*state=*/!in_turn);
         sensed_[s0 + lane] = block.sensed[lane];
       }
       block.pad(n);
       steer_block(&block, n, &order[s0], surroundings_);
       k.integrate(&block, n, dt, smoothing, c_);
+      if (in_turn) k.store_state(&block, n, &next_[s0].position.x);
       for (int lane = 0; lane < n; ++lane) {
         const int i = order[s0 + lane];
-        next_[i] = block.get(lane);
+        if (!in_turn) next_[i] = block.get(lane);
         if (constrained) {
           constrain_move(step_start_[i], state_[i].position, &next_[i].position, &next_[i].heading,
                          traits_[i].length, surroundings_, c_);

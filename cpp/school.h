@@ -160,9 +160,11 @@ class School {
   // indices: the school's requests, the scene's, and the allocation (motion_block.h).
   void steer_block(MotionBlock* block, int count, const int* fish, const Surroundings& around) const;
   // Sets lane `lane` of `block` for fish i, whose senses the neighbour kernel has written into
-  // the block: its state, its random turn's stream key, and the radius inside which the
-  // centring force leaves it alone (centring_slack).
-  void set_lane(MotionBlock* block, int lane, int i, const SchoolExtent& school, const Surroundings& around) const;
+  // the block: its state (unless `state` is false: Kernels::load_state has), its traits and
+  // random turn's stream key, and the radius inside which the centring force leaves it alone
+  // (centring_slack).
+  void set_lane(MotionBlock* block, int lane, int i, const SchoolExtent& school, const Surroundings& around,
+                bool state = true) const;
   // The radius (m) inside which the centring force leaves a fish at `position`, which sees
   // `visible` neighbours, alone: the school's, or infinite if an obstacle hides the centroid
   // from a fish with neighbours.

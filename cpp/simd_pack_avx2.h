@@ -101,11 +101,8 @@ inline void gather_positions(const char* records, const int* offset, F8 out[3]) 
   out[2].v = _mm256_shuffle_ps(t1, t3, 0x44);
 }
 
-// Eight 8-float records as eight packs: out[f] lane l is field f of record l. Eight loads and
-// an 8 x 8 transpose, in place of eight gathers.
-inline void gather_records(const char* records, const int* offset, F8 out[8]) {
-  __m256 r[8];
-  for (int l = 0; l < 8; ++l) r[l] = _mm256_loadu_ps(record_at(records, offset[l]));
+// An 8 x 8 transpose in registers: afterwards r[i] lane j is what r[j] lane i was.
+inline void transpose8(__m256 r[8]) {
   // Pairs of records interleaved, then fours, within each 128-bit half...
   const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
   const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
@@ -116,14 +113,30 @@ inline void gather_records(const char* records, const int* offset, F8 out[8]) {
   const __m256 u4 = _mm256_shuffle_ps(t4, t6, 0x44), u5 = _mm256_shuffle_ps(t4, t6, 0xEE);
   const __m256 u6 = _mm256_shuffle_ps(t5, t7, 0x44), u7 = _mm256_shuffle_ps(t5, t7, 0xEE);
   // ...then records 0-3 and 4-7 joined: the low halves hold fields 0-3, the high ones 4-7.
-  out[0].v = _mm256_permute2f128_ps(u0, u4, 0x20);
-  out[1].v = _mm256_permute2f128_ps(u1, u5, 0x20);
-  out[2].v = _mm256_permute2f128_ps(u2, u6, 0x20);
-  out[3].v = _mm256_permute2f128_ps(u3, u7, 0x20);
-  out[4].v = _mm256_permute2f128_ps(u0, u4, 0x31);
-  out[5].v = _mm256_permute2f128_ps(u1, u5, 0x31);
-  out[6].v = _mm256_permute2f128_ps(u2, u6, 0x31);
-  out[7].v = _mm256_permute2f128_ps(u3, u7, 0x31);
+  r[0] = _mm256_permute2f128_ps(u0, u4, 0x20);
+  r[1] = _mm256_permute2f128_ps(u1, u5, 0x20);
+  r[2] = _mm256_permute2f128_ps(u2, u6, 0x20);
+  r[3] = _mm256_permute2f128_ps(u3, u7, 0x20);
+  r[4] = _mm256_permute2f128_ps(u0, u4, 0x31);
+  r[5] = _mm256_permute2f128_ps(u1, u5, 0x31);
+  r[6] = _mm256_permute2f128_ps(u2, u6, 0x31);
+  r[7] = _mm256_permute2f128_ps(u3, u7, 0x31);
+}
+// Eight 8-float records as eight packs: out[f] lane l is field f of record l. Eight loads and
+// an 8 x 8 transpose, in place of eight gathers.
+inline void gather_records(const char* records, const int* offset, F8 out[8]) {
+  __m256 r[8];
+  for (int l = 0; l < 8; ++l) r[l] = _mm256_loadu_ps(record_at(records, offset[l]));
+  transpose8(r);
+  for (int f = 0; f < 8; ++f) out[f].v = r[f];
+}
+// The other way: eight packs as eight 8-float records, field f of record l from in[f] lane l,
+// each written whole at records + offset[l] (gather_records' transpose is its own inverse).
+inline void scatter_records(char* records, const int* offset, const F8 in[8]) {
+  __m256 r[8];
+  for (int f = 0; f < 8; ++f) r[f] = in[f].v;
+  transpose8(r);
+  for (int l = 0; l < 8; ++l) _mm256_storeu_ps(reinterpret_cast<float*>(records + offset[l]), r[l]);
 }
 
 // Left-packing: the lanes whose bit is set in `mask`, in lane order, written to dst[0..]; up

@@ -133,6 +133,16 @@ inline void gather_records(const char* records, const int* offset, F8 out[8]) {
     }
   }
 }
+// The other way: eight packs as eight 8-float records, field f of record l from in[f] lane l,
+// each written at records + offset[l], lane by lane.
+inline void scatter_records(char* records, const int* offset, const F8 in[8]) {
+  alignas(16) float field[8][8];
+  for (int f = 0; f < 8; ++f) store(field[f], in[f]);
+  for (int l = 0; l < 8; ++l) {
+    float* const record = reinterpret_cast<float*>(records + offset[l]);
+    for (int f = 0; f < 8; ++f) record[f] = field[f][l];
+  }
+}
 
 // Left-packing: the lanes whose bit is set in `mask`, in lane order, written to dst[0..].
 struct PackLanes {

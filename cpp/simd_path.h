@@ -43,6 +43,10 @@ struct Kernels {
   /// within max_acceleration plus each fish's escape budget (L/s^2) times its length, into
   /// block->steering.
   void (*allocate)(MotionBlock* block, int count, float max_acceleration);
+  /// The state of the first `count` fish of `block` from `count` fish's Kinematics (motion.h),
+  /// consecutive in memory from `state` (MotionBlock::kStateFloats floats a fish), and back.
+  void (*load_state)(MotionBlock* block, int count, const float* state);
+  void (*store_state)(const MotionBlock* block, int count, float* state);
   /// Advances the first `count` fish of `block` by one substep of dt (s) (motion.h);
   /// `smoothing` is 1 - exp(-dt / turn_smoothing).
   void (*integrate)(MotionBlock* block, int count, float dt, float smoothing, const Coefficients& c);
