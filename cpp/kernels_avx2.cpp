@@ -14,8 +14,8 @@
 
 namespace shoal {
 
-extern const Kernels kKernelsAvx2 = {"avx2", &sense_neighbours_impl, &list_neighbours_impl,
-                                     &wave_angles_impl, &steer_impl, &allocate_impl, &load_state_impl, &store_state_impl,
-                                     &integrate_impl, &elementary_impl};
+extern const Kernels kKernelsAvx2 = {"avx2", &sense_neighbours_impl, &list_neighbours_impl, &wave_angles_impl,
+                                         &steer_impl, &allocate_impl, &load_state_impl, &store_state_impl,
+                                         &integrate_impl, &elementary_impl};
 
 }  // namespace shoal

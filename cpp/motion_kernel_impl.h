@@ -246,6 +246,7 @@ inline void integrate_pack(MotionBlock& b, int at, float dt_s, float smoothing_s
 // 10,000 fish; with the sums written in place (neighbour_kernel.h), one thread pinned, in
 // turns, 0.959x the step time (median of 16 runs), 0.987x (least); 2026-12-21.)
 constexpr int kStateFloats = MotionBlock::kStateFloats;
+constexpr int kStateTail = kStateFloats - 8;  // the first of the last eight floats
 inline void state_offsets(int offset[8]) {
   for (int l = 0; l < 8; ++l) offset[l] = l * kStateFloats * int(sizeof(float));
 }
@@ -258,9 +259,9 @@ void load_state_impl(MotionBlock* block, int count, const float* state) {
     const char* const first = reinterpret_cast<const char*>(state + at * kStateFloats);
     F8 head[8], tail[8];
     gather_records(first, offset, head);
-    gather_records(first + 5 * sizeof(float), offset, tail);
+    gather_records(first + kStateTail * sizeof(float), offset, tail);
     for (int f = 0; f < 8; ++f) store(out + f * MotionBlock::kLanes + at, head[f]);
-    for (int f = 8; f < kStateFloats; ++f) store(out + f * MotionBlock::kLanes + at, tail[f - 5]);
+    for (int f = 8; f < kStateFloats; ++f) store(out + f * MotionBlock::kLanes + at, tail[f - kStateTail]);
   }
   for (; at < count; ++at) {
     for (int f = 0; f < kStateFloats; ++f) out[f * MotionBlock::kLanes + at] = state[at * kStateFloats + f];
@@ -275,9 +276,9 @@ void store_state_impl(const MotionBlock* block, int count, float* state) {
     char* const first = reinterpret_cast<char*>(state + at * kStateFloats);
     F8 head[8], tail[8];
     for (int f = 0; f < 8; ++f) head[f] = load(in + f * MotionBlock::kLanes + at);
-    for (int f = 5; f < kStateFloats; ++f) tail[f - 5] = load(in + f * MotionBlock::kLanes + at);
-    scatter_records(first + 5 * sizeof(float), offset, tail);
-    scatter_records(first, offset, head);  // floats 5 - 7 again, the same values
+    for (int f = kStateTail; f < kStateFloats; ++f) tail[f - kStateTail] = load(in + f * MotionBlock::kLanes + at);
+    scatter_records(first + kStateTail * sizeof(float), offset, tail);
+    scatter_records(first, offset, head);  // floats kStateTail - 7 again, the same values
   }
   for (; at < count; ++at) {
     for (int f = 0; f < kStateFloats; ++f) state[at * kStateFloats + f] = in[f * MotionBlock::kLanes + at];

@@ -463,7 +463,7 @@ SteeringBreakdown School::steering() const {
   for (int s0 = 0; s0 < count(); s0 += MotionBlock::kLanes) {
     const int n = std::min(MotionBlock::kLanes, count() - s0);
     sense_neighbours(probe_snapshot_, probe_grid_, c_, s0, s0 + n, senses);
-    for (int lane = 0; lane < n; ++lane) set_lane(&block, lane, order[s0 + lane], school, around);  // steering only: no noise drawn
+    for (int lane = 0; lane < n; ++lane) set_lane(&block, lane, order[s0 + lane], school, around);  // no noise: not stepped
     block.pad(n);
     steer_block(&block, n, &order[s0], around);
     for (int lane = 0; lane < n; ++lane) {

@@ -48,9 +48,10 @@ inline D8 select(MD8 m, D8 a, D8 b) { return {_mm512_mask_blend_pd(m.k, b.v, a.v
 // Eight lanes of float(mix64(key[l] ^ salt) >> 40) (random.h's mixer, 24-bit integers, exact
 // in float), in one 512-bit register of 64-bit lanes.
 inline F8 bits24_lanes(const std::uint64_t* key, std::uint64_t salt) {
-  __m512i z = _mm512_xor_si512(_mm512_loadu_si512(key), _mm512_set1_epi64(static_cast<long long>(salt)));
-  z = _mm512_mullo_epi64(_mm512_xor_si512(z, _mm512_srli_epi64(z, 30)), _mm512_set1_epi64(static_cast<long long>(kMixMultiplier1)));
-  z = _mm512_mullo_epi64(_mm512_xor_si512(z, _mm512_srli_epi64(z, 27)), _mm512_set1_epi64(static_cast<long long>(kMixMultiplier2)));
+  const auto splat64 = [](std::uint64_t v) { return _mm512_set1_epi64(static_cast<long long>(v)); };
+  __m512i z = _mm512_xor_si512(_mm512_loadu_si512(key), splat64(salt));
+  z = _mm512_mullo_epi64(_mm512_xor_si512(z, _mm512_srli_epi64(z, 30)), splat64(kMixMultiplier1));
+  z = _mm512_mullo_epi64(_mm512_xor_si512(z, _mm512_srli_epi64(z, 27)), splat64(kMixMultiplier2));
   z = _mm512_srli_epi64(_mm512_xor_si512(z, _mm512_srli_epi64(z, 31)), 40);
   return {_mm512_cvtepi64_ps(z)};
 }
