@@ -89,10 +89,25 @@ struct Contacts {
   alignas(32) float gap[kGFields][kContactCapacity + kLanes];
 };
 
+// Stage C's sums of a call's fish, fish by fish as 8-float records (kPushFloats): a pair's six
+// terms are added to its fish's record as one pack, not one by one into the six rows of the
+// output. (Per pair that was six loads, adds and stores, 22 % of stage C's instructions.) Each
+// field is still summed pair by pair in list order, the same bits; the records go into the
+// output at the end of the call.
+enum { kPushX, kPushY, kPushZ, kMoveX, kMoveY, kMoveZ, kPushFloats = 8 };
+struct PushSums {
+  alignas(32) float fish[kSenseStride][kPushFloats];
+};
+// Eight records in a row, as gather_records and scatter_records take them: their byte offsets.
+constexpr int kPushBytes = kPushFloats * int(sizeof(float));
+constexpr int kEightPushes[kLanes] = {0 * kPushBytes, 1 * kPushBytes, 2 * kPushBytes, 3 * kPushBytes,
+                                      4 * kPushBytes, 5 * kPushBytes, 6 * kPushBytes, 7 * kPushBytes};
+
 // The list of sensed neighbours (stage A -> B), with room for a whole batch plus one pack.
 struct Scratch {
   alignas(32) int j[kBatch + kLanes];  // sensed neighbours' record offsets (kRecordShift)
   Contacts contacts;
+  PushSums pushes;
 };
 
 // Closest approach between the two fish's straight body axes, each from the snout (kSnoutOffset
@@ -176,8 +191,8 @@ inline F8 body_reach(F8 ax, F8 ay, F8 az, F8 hx, F8 hy, F8 hz, float w, float h)
 }
 
 // Stage C over the candidates gathered: closest points, then the pushes, eight at a time, each
-// added to its fish's sum in list order. Empties the buffer.
-inline void contacts(Contacts& k, const NeighbourData& data, float* out) {
+// added to its fish's sums in list order. Empties the buffer.
+inline void contacts(Contacts& k, const NeighbourData& data, PushSums& sums) {
   const int n = k.n;
   if (n == 0) return;
   const int padded = (n + kLanes - 1) / kLanes * kLanes;
@@ -220,7 +235,8 @@ inline void contacts(Contacts& k, const NeighbourData& data, float* out) {
   const F8 one = splat(1.0f), zero = splat(0.0f);
   const float half_width = data.body_half_width, half_height = data.body_half_height;
   const float widest = half_width > half_height ? half_width : half_height;
-  alignas(32) float term[3][kLanes];
+  // The pack's pairs' terms, pair by pair: records of kPushFloats, the last two zero.
+  alignas(32) float add[kLanes][kPushFloats];
   for (int q = 0; q < padded; q += kLanes) {
     const F8 personal = load(k.c[kCpersonal] + q);
     const F8 hx = load(k.c[kCix] + q), hy = load(k.c[kCiy] + q), hz = load(k.c[kCiz] + q);
@@ -248,9 +264,10 @@ inline void contacts(Contacts& k, const NeighbourData& data, float* out) {
     // Outside personal space nothing is added: +0 added to a sum that starts at +0 changes
     // no bit.
     const M8 inside = g < personal;
-    store(term[0], keep(inside, along_push * hx + across_weight * (push_x - along_push * hx)));
-    store(term[1], keep(inside, along_push * hy + across_weight * (push_y - along_push * hy)));
-    store(term[2], keep(inside, along_push * hz + across_weight * (push_z - along_push * hz)));
+    F8 terms[kPushFloats];
+    terms[kPushX] = keep(inside, along_push * hx + across_weight * (push_x - along_push * hx));
+    terms[kPushY] = keep(inside, along_push * hy + across_weight * (push_y - along_push * hy));
+    terms[kPushZ] = keep(inside, along_push * hz + across_weight * (push_z - along_push * hz));
     // Bodies closer than the least clearance now are moved apart, each fish by half the
     // shortfall, straight away from the other (position-based dynamics, Mueller et al. 2007, one
     // Jacobi step: each fish's move is from the positions at the substep's start, so the order
@@ -269,29 +286,44 @@ inline void contacts(Contacts& k, const NeighbourData& data, float* out) {
               personal);
       shortfall = keep(g_now < clearance, splat(0.5f) * (clearance - g_now));
     }
-    alignas(32) float move[3][kLanes];
-    store(move[0], -ax * shortfall);
-    store(move[1], -ay * shortfall);
-    store(move[2], -az * shortfall);
+    terms[kMoveX] = -ax * shortfall;
+    terms[kMoveY] = -ay * shortfall;
+    terms[kMoveZ] = -az * shortfall;
+    terms[6] = terms[7] = zero;
+    scatter_records(reinterpret_cast<char*>(&add[0][0]), kEightPushes, terms);
     const int lanes = n - q < kLanes ? n - q : kLanes;
     for (int l = 0; l < lanes; ++l) {
-      // (The terms read before the sums are written: the sums are floats too, which the
-      // compiler would otherwise take as perhaps the same memory, and read the terms again.)
-      float add[6];
-      for (int a = 0; a < 3; ++a) add[a] = term[a][l], add[3 + a] = move[a][l];
-      float* const o = out + k.owner[q + l];
-      for (int a = 0; a < 3; ++a) o[(kPersonalX + a) * kSenseStride] += add[a];
-      for (int a = 0; a < 3; ++a) o[(kSeparationX + a) * kSenseStride] += add[3 + a];
+      float* const fish = sums.fish[k.owner[q + l]];
+      store(fish, load(fish) + load(add[l]));
     }
   }
   k.n = 0;
 }
 
+// Stage C's sums of the call's fish [0, count) into the output's rows (neighbour_kernel.h):
+// eight fish at a time through a transpose, the rest one by one.
+inline void write_pushes(const PushSums& sums, int count, float* out) {
+  int w = 0;
+  for (; w + kLanes <= count; w += kLanes) {
+    F8 field[kPushFloats];
+    gather_records(reinterpret_cast<const char*>(sums.fish[w]), kEightPushes, field);
+    for (int a = 0; a < 3; ++a) {
+      store(&sum_at(out, kPersonalX + a, w), field[kPushX + a]);
+      store(&sum_at(out, kSeparationX + a, w), field[kMoveX + a]);
+    }
+  }
+  for (; w < count; ++w) {
+    for (int a = 0; a < 3; ++a) {
+      sum_at(out, kPersonalX + a, w) = sums.fish[w][kPushX + a];
+      sum_at(out, kSeparationX + a, w) = sums.fish[w][kMoveX + a];
+    }
+  }
+}
+
 // Stage B over list entries [0, n).
-inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, int n, LaneSums& sums, int owner,
-                         float* out) {
+inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, int n, LaneSums& sums, int owner) {
   Contacts& k = b.contacts;
-  if (k.n + n + kLanes > kContactCapacity) contacts(k, data, out);  // room for every entry
+  if (k.n + n + kLanes > kContactCapacity) contacts(k, data, b.pushes);  // room for every entry
   const F8 zero = splat(0.0f);
   const F8 px = splat(f.p[0]), py = splat(f.p[1]), pz = splat(f.p[2]);
   const F8 hix = splat(f.h[0]), hiy = splat(f.h[1]), hiz = splat(f.h[2]);
@@ -415,9 +447,9 @@ inline int first_lanes(int remaining) {
 
 // Stage A's batch is full: stage B over its whole packs of eight, the rest kept for the next.
 inline void flush_whole_packs(const NeighbourData& data, const Self& f, Scratch& b, int* n, int* base,
-                              LaneSums& sums, int owner, float* out) {
+                              LaneSums& sums, int owner) {
   const int done = *n / kLanes * kLanes;
-  sensed_batch(data, f, b, done, sums, owner, out);
+  sensed_batch(data, f, b, done, sums, owner);
   for (int k = done; k < *n; ++k) b.j[k - done] = b.j[k];
   *base += done;
   *n -= done;
@@ -447,7 +479,7 @@ inline void sense_one(const NeighbourData& data, const Self& f, Scratch& b, Lane
   const auto scan_run = [&](int run_begin, int run_end) {
     for (int piece = run_begin; piece < run_end; piece += kBatch - kLanes) {
       const int end = piece + (kBatch - kLanes) < run_end ? piece + (kBatch - kLanes) : run_end;
-      if (n + (end - piece) > kBatch) flush_whole_packs(data, f, b, &n, &base, sums, owner, out);
+      if (n + (end - piece) > kBatch) flush_whole_packs(data, f, b, &n, &base, sums, owner);
       int j0 = piece;
       for (; j0 + kLanes <= end; j0 += kLanes) take(j0, within(j0));
       if (j0 < end) take(j0, within(j0) & first_lanes(end - j0));
@@ -456,7 +488,7 @@ inline void sense_one(const NeighbourData& data, const Self& f, Scratch& b, Lane
   // The runs of the rows of cells that the cube round the fish meets (grid_view.h).
   grid_for_each_run(data.grid, f.p, radius, scan_run);
   fill_ints(b.j + n, f.slot << kRecordShift);  // the last pack's lanes past the end: masked
-  sensed_batch(data, f, b, n, sums, owner, out);
+  sensed_batch(data, f, b, n, sums, owner);
   sum_at(out, kSensed, owner) = float(base + n);
 }
 
@@ -472,7 +504,7 @@ inline void sense_from_list(const NeighbourData& data, const Self& f, Scratch& b
   int n = 0;     // entries in the current batch
   int base = 0;  // list position of its first entry
   for (int k0 = 0; k0 < size; k0 += kLanes) {
-    if (n + kLanes > kBatch) flush_whole_packs(data, f, b, &n, &base, sums, owner, out);
+    if (n + kLanes > kBatch) flush_whole_packs(data, f, b, &n, &base, sums, owner);
     // Lanes past the list read the next entries of its block (or the block's padding): real
     // slots, masked off.
     F8 q[3];
@@ -482,7 +514,7 @@ inline void sense_from_list(const NeighbourData& data, const Self& f, Scratch& b
     n += __builtin_popcount(mask);
   }
   fill_ints(b.j + n, f.slot << kRecordShift);  // the last pack's lanes past the end: masked
-  sensed_batch(data, f, b, n, sums, owner, out);
+  sensed_batch(data, f, b, n, sums, owner);
   sum_at(out, kSensed, owner) = float(base + n);
 }
 
@@ -542,13 +574,13 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, float*
     sums.nearest_d2 = splat(__builtin_inff());
     sums.nearest_record = zero;
     const int w = s - begin;
-    for (int a = 0; a < 3; ++a) sum_at(out, kPersonalX + a, w) = sum_at(out, kSeparationX + a, w) = 0.0f;  // stage C adds, perhaps later
+    store(b.pushes.fish[w], zero);  // stage C adds, perhaps later
     if (data.lists.blocks != nullptr) {
       sense_from_list(data, f, b, sums, s - begin, out);
     } else {
       sense_one(data, f, b, sums, s - begin, out);
     }
-    if ((s - begin) % kGroup == kGroup - 1) contacts(b.contacts, data, out);
+    if ((s - begin) % kGroup == kGroup - 1) contacts(b.contacts, data, b.pushes);
 
     for (int a = 0; a < 3; ++a) {
       sum_at(out, kHeadingSumX + a, w) = lane_sum(sums.heading[a]);
@@ -574,7 +606,8 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, float*
     for (int a = 0; a < 3; ++a) sum_at(out, kNearestX + a, w) = any ? nearest[kRecordX + a] - f.p[a] : 0.0f;
     sum_at(out, kVisible, w) = float(sums.visible);
   }
-  contacts(b.contacts, data, out);
+  contacts(b.contacts, data, b.pushes);
+  write_pushes(b.pushes, end - begin, out);
 }
 
 }  // namespace
