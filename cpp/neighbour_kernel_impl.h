@@ -503,15 +503,24 @@ inline void sense_from_list(const NeighbourData& data, const Self& f, Scratch& b
   const F8 radius2 = splat(f.radius2);
   int n = 0;     // entries in the current batch
   int base = 0;  // list position of its first entry
-  for (int k0 = 0; k0 < size; k0 += kLanes) {
-    if (n + kLanes > kBatch) flush_whole_packs(data, f, b, &n, &base, sums, owner);
-    // Lanes past the list read the next entries of its block (or the block's padding): real
-    // slots, masked off.
+  const auto within = [&](int k0) {
     F8 q[3];
     gather_positions(reinterpret_cast<const char*>(data.record), list + k0, q);
-    const int mask = within_range(q[0] - px, q[1] - py, q[2] - pz, radius2) & first_lanes(size - k0);
+    return within_range(q[0] - px, q[1] - py, q[2] - pz, radius2);
+  };
+  const auto take = [&](int k0, int mask) {
     pack_store_ints(b.j + n, list + k0, pack_permutation(mask));
     n += __builtin_popcount(mask);
+  };
+  // As sense_one's runs: in pieces that fit in the batch whatever passes, whole packs, then
+  // the last masked (its lanes past the list read the next entries of its block, or the
+  // block's padding: real slots). A list is one piece but in a very crowded school.
+  for (int piece = 0; piece < size; piece += kBatch - kLanes) {
+    const int end = piece + (kBatch - kLanes) < size ? piece + (kBatch - kLanes) : size;
+    if (n + (end - piece) > kBatch) flush_whole_packs(data, f, b, &n, &base, sums, owner);
+    int k0 = piece;
+    for (; k0 + kLanes <= end; k0 += kLanes) take(k0, within(k0));
+    if (k0 < end) take(k0, within(k0) & first_lanes(end - k0));
   }
   fill_ints(b.j + n, f.slot << kRecordShift);  // the last pack's lanes past the end: masked
   sensed_batch(data, f, b, n, sums, owner);
