@@ -295,8 +295,13 @@ def test_swarming_stays_a_disordered_cohesive_swarm(swarming):
 # home; loose again within 9.4 s of its leaving at 100 fish (median 7.8 s), 15.3 s at 300
 # (median 12.6 s).
 
-BAIT_RUNS = [("circle", 100, s) for s in range(3)] + [("sit", 100, s) for s in range(3)] \
-    + [("circle", 300, 0), ("sit", 300, 0)]
+# Ten seeds each way at 100 fish and three at 300: a run is chaotic, and any change of rounding
+# (the order of a sum) draws another realisation of it. Over 20 runs at 100 fish two realisations
+# (2026-12-25: the core as it was, and with its lists in another order) each held the ball for
+# under 90 % of the frames in 2 (78 and 83 %; 85 and 88 %), none at 300 fish. With 8 runs and one
+# allowed under, as before, a change of rounding alone failed the test about one time in nine.
+BAIT_RUNS = [(kind, 100, s) for kind in ("circle", "sit") for s in range(10)] \
+    + [(kind, 300, s) for kind in ("circle", "sit") for s in range(3)]
 BAIT_ARRIVE, BAIT_LEAVE, BAIT_END = 10.0, 25.0, 45.0  # s
 TIGHT = 0.3  # N^(1/3) L
 LOOSE = 0.4  # N^(1/3) L: what an ordinary school measures at least (schooling 0.59 - 0.71)
@@ -399,8 +404,11 @@ def test_bait_ball_balls_while_the_predator_is_about(bait_ball):
         drift = centre_L(tr, slice(sensed + r, leave)).max()
         return f"the ball's centre {drift:.1f} L from home" if drift >= 2.0 else None
 
+    # At one run in ten under 90 % (measured, above), 6 or more of the 20 at 100 fish come about
+    # one time in a hundred; a ball that held for under 90 % in half the runs would pass about
+    # one time in fifty.
     failed = failures(bait_ball, check)
-    assert len(failed) <= 1, failed
+    assert len(failed) <= 5, failed
 
 
 def test_bait_ball_loosens_after_the_predator_has_gone(bait_ball):
@@ -415,8 +423,9 @@ def test_bait_ball_loosens_after_the_predator_has_gone(bait_ball):
             return f"radius of gyration {ball:.2f} N^(1/3) L in the ball, {end:.2f} {BAIT_END - BAIT_LEAVE:.0f} s after"
         return None
 
+    # None of the 26 runs failed this on 2026-12-25; one in eight allowed, as with 8 runs before.
     failed = failures(bait_ball, check)
-    assert len(failed) <= 1, failed
+    assert len(failed) <= len(bait_ball) // 8, failed
 
 
 def test_no_fish_of_the_bait_ball_comes_nearer_the_predator_than_min_approach(bait_ball):
