@@ -455,6 +455,21 @@ inline void flush_whole_packs(const NeighbourData& data, const Self& f, Scratch&
   *n -= done;
 }
 
+// Stage A over candidates [begin, end) (a grid run's or a list's): whole packs, then the last
+// masked to the end, in pieces that fit in the batch whatever passes, so the inner loop makes
+// no call. within(k) is the pack at k's lane mask, take(k, mask) packs those lanes into the
+// batch, which holds *n entries; flush() makes room (flush_whole_packs).
+template <class Within, class Take, class Flush>
+inline void take_in_pieces(int begin, int end, const int* n, Within&& within, Take&& take, Flush&& flush) {
+  for (int piece = begin; piece < end; piece += kBatch - kLanes) {
+    const int stop = piece + (kBatch - kLanes) < end ? piece + (kBatch - kLanes) : end;
+    if (*n + (stop - piece) > kBatch) flush();
+    int k = piece;
+    for (; k + kLanes <= stop; k += kLanes) take(k, within(k));
+    if (k < stop) take(k, within(k) & first_lanes(stop - k));
+  }
+}
+
 // Stage A for one fish: the candidates in the grid rows round it, within its perception
 // radius, left-packed into the batch; full batches go through stage B as they fill.
 inline void sense_one(const NeighbourData& data, const Self& f, Scratch& b, LaneSums& sums, int owner,
@@ -474,19 +489,10 @@ inline void sense_one(const NeighbourData& data, const Self& f, Scratch& b, Lane
     pack_store_index(b.j + n, j0, pack_permutation(mask), kRecordShift);
     n += __builtin_popcount(mask);
   };
-  // One run of sorted points: whole packs, then the last one masked to the run's end, in pieces
-  // that fit in the batch whatever passes, so the inner loop makes no call.
-  const auto scan_run = [&](int run_begin, int run_end) {
-    for (int piece = run_begin; piece < run_end; piece += kBatch - kLanes) {
-      const int end = piece + (kBatch - kLanes) < run_end ? piece + (kBatch - kLanes) : run_end;
-      if (n + (end - piece) > kBatch) flush_whole_packs(data, f, b, &n, &base, sums, owner);
-      int j0 = piece;
-      for (; j0 + kLanes <= end; j0 += kLanes) take(j0, within(j0));
-      if (j0 < end) take(j0, within(j0) & first_lanes(end - j0));
-    }
-  };
+  const auto flush = [&] { flush_whole_packs(data, f, b, &n, &base, sums, owner); };
   // The runs of the rows of cells that the cube round the fish meets (grid_view.h).
-  grid_for_each_run(data.grid, f.p, radius, scan_run);
+  grid_for_each_run(data.grid, f.p, radius,
+                    [&](int run_begin, int run_end) { take_in_pieces(run_begin, run_end, &n, within, take, flush); });
   fill_ints(b.j + n, f.slot << kRecordShift);  // the last pack's lanes past the end: masked
   sensed_batch(data, f, b, n, sums, owner);
   sum_at(out, kSensed, owner) = float(base + n);
@@ -512,16 +518,9 @@ inline void sense_from_list(const NeighbourData& data, const Self& f, Scratch& b
     pack_store_ints(b.j + n, list + k0, pack_permutation(mask));
     n += __builtin_popcount(mask);
   };
-  // As sense_one's runs: in pieces that fit in the batch whatever passes, whole packs, then
-  // the last masked (its lanes past the list read the next entries of its block, or the
-  // block's padding: real slots). A list is one piece but in a very crowded school.
-  for (int piece = 0; piece < size; piece += kBatch - kLanes) {
-    const int end = piece + (kBatch - kLanes) < size ? piece + (kBatch - kLanes) : size;
-    if (n + (end - piece) > kBatch) flush_whole_packs(data, f, b, &n, &base, sums, owner);
-    int k0 = piece;
-    for (; k0 + kLanes <= end; k0 += kLanes) take(k0, within(k0));
-    if (k0 < end) take(k0, within(k0) & first_lanes(end - k0));
-  }
+  // The last pack's lanes past the list read the next entries of its block, or the block's
+  // padding: real slots. A list is one piece but in a very crowded school.
+  take_in_pieces(0, size, &n, within, take, [&] { flush_whole_packs(data, f, b, &n, &base, sums, owner); });
   fill_ints(b.j + n, f.slot << kRecordShift);  // the last pack's lanes past the end: masked
   sensed_batch(data, f, b, n, sums, owner);
   sum_at(out, kSensed, owner) = float(base + n);
