@@ -4,7 +4,6 @@
 // multiply-add (-ffp-contract=off, and none in simd_pack_avx2.h), so results are the
 // baseline's to the bit.
 #include "simd_pack_avx2.h"
-#include "simd_twin_impl.h"
 
 #include "motion_kernel_impl.h"
 #include "neighbour_kernel_impl.h"

@@ -1,6 +1,5 @@
 // The kernels for baseline x86-64 (SSE2): compiled with the project's default flags.
 #include "simd_pack_baseline.h"
-#include "simd_twin_impl.h"
 
 #include "motion_kernel_impl.h"
 #include "neighbour_kernel_impl.h"

@@ -9,7 +9,8 @@
 //      neighbour, the visible neighbours' heading and spring sums, and a cheap test of
 //      whether the two body axes can be within personal space at all.
 //   C. The pairs that pass that test, gathered over a group of fish: the closest points
-//      between the two body axes, in double, eight pairs at a time, now and kLookAhead on; then
+//      between the two body axes (regularised where nearly parallel), eight pairs at a time,
+//      now and kLookAhead on; then
 //      the pushes, eight at a time, each added to its fish's sum in list order.
 // Determinism: every step is the same IEEE operation per lane on either path; lane sums are
 // combined in a fixed tree at the end; the personal-space pushes are summed one by one in list
@@ -33,18 +34,15 @@ constexpr int kLanes = 8;
 // depend on the batch size.
 constexpr int kBatch = 256;
 // Contact candidates held before stage C runs over them, and the fish whose candidates are
-// gathered into one run of stage C (more pairs at once: the double-precision divisions of
-// different pairs overlap).
+// gathered into one run of stage C (more pairs at once: the divisions of different pairs
+// overlap).
 constexpr int kContactCapacity = 2 * kBatch;
 constexpr int kGroup = 32;
 // How far ahead (s) a fish anticipates a neighbour's approach: about a reaction time.
 constexpr float kLookAhead = 0.25f;
 
-// Stage C's closest points are computed eight pairs at a time, on eight double lanes (D8): one
-// 512-bit register on AVX-512 (simd_wide_avx512.h), two packs of four elsewhere
-// (simd_twin_impl.h).
-inline D8 clamp01(D8 v) {
-  const D8 zero = splat_d8(0.0), one = splat_d8(1.0);
+inline F8 clamp01(F8 v) {
+  const F8 zero = splat(0.0f), one = splat(1.0f);
   return select(v < zero, zero, select(one < v, one, v));
 }
 
@@ -112,25 +110,42 @@ struct Scratch {
 
 // Closest approach between the two fish's straight body axes, each from the snout (kSnoutOffset
 // l ahead of the reference point) to the tail tip; Ericson, Real-Time Collision Detection
-// (2005), 5.1.9: the closest points of the two infinite lines, clamped to the segments in
-// turn. In double: for nearly parallel fish the closest point is ill-conditioned, and in
-// single precision it would wander along the axis with rounding.
+// (2005), 5.1.9: the closest points of the two infinite lines, clamped to the segments in turn,
+// with the infinite lines' problem regularised where the axes are nearly parallel (below).
 //
-// Fish i's axis is p1 + s d1 (from its reference point), fish j's r + p2 + t d2, s and t in [0, 1].
+// Fish i's axis is p1 + s d1 (from its reference point), fish j's r + p2 + t d2, s and t in [0, 1];
+// w = p1 - p2 - r, a = d1 . d1, e = d2 . d2, b = d1 . d2, c = d1 . w, f = d2 . w. The lines'
+// closest points minimise |w + s d1 - t d2|^2: setting both derivatives to zero gives
+// t = (b s + f) / e and s = (b f - c e) / (a e - b^2). For parallel axes a e - b^2 = 0 and every
+// point of the overlap is as close; for nearly parallel ones s is ill-conditioned: a rounding
+// of the inputs' directions of epsilon moves it by about epsilon |w| / (l_i sin^2 theta), theta
+// the angle between the axes, so in single precision the closest point wandered along the axis
+// with rounding within a degree of parallel, and a threshold that took such axes as parallel
+// made it jump to the snout (bench/README.md, "Inside the kernels again"). So the lines'
+// problem is regularised toward fish i's snout, as Tikhonov regularisation does: minimise
+// |w + s d1 - t d2|^2 + kParallelPull a s^2. Its derivatives give the same t and
+// s = (b f - c e) / ((1 + kParallelPull) a e - b^2), whose denominator is at least
+// kParallelPull a e: rounding moves s by at most about 10 epsilon |w| / (kParallelPull l_i),
+// 0.006 for axes a length apart, and nowhere a threshold. The lines' s becomes s sin^2 theta /
+// (sin^2 theta + kParallelPull): three quarters of it at 1 degree from parallel, 0.96 at 3;
+// nearly parallel axes, whose gap hardly changes along the overlap, get the point of it nearest
+// fish i's snout, as exactly parallel ones always did (s = 0), and the closest point is now
+// continuous as the axes turn through parallel. The gap found is at most about
+// sqrt(kParallelPull) / 2 l (0.005 l) longer than the least, where theta is about
+// sqrt(kParallelPull) (tests/test_reference_model.py checks both against exact oracles).
+constexpr float kParallelPull = 1e-4f;
 // What depends on the headings and lengths alone (AxisPair) is shared by the two positions
-// tried, now and kLookAhead on, the reciprocals of a, e and denom too: the divider is what
-// bounds this loop (llvm-mca, znver3: eight divisions of four pairs took 82 of its cycles), and
-// 1 / a and 1 / e come from one division, e / (a e) and a / (a e).
+// tried, now and kLookAhead on, the reciprocals of a, e and the denominator too: the divider is
+// what bounds this loop, and 1 / a and 1 / e come from one division, e / (a e) and a / (a e).
 struct AxisPair {
-  D8 p1[3], d1[3];  // fish i's snout and axis, from its reference point
-  D8 p2[3], d2[3];  // fish j's, from its own
-  D8 a, e, b;
-  D8 inv_a, inv_e, inv_denom;  // inv_denom infinite for parallel axes (not skew)
-  MD8 skew;  // not parallel: the infinite lines' closest points are defined
+  F8 p1[3], d1[3];  // fish i's snout and axis, from its reference point
+  F8 p2[3], d2[3];  // fish j's, from its own
+  F8 a, e, b;
+  F8 inv_a, inv_e, inv_denom;
 };
-inline AxisPair axis_pair(const D8 hi[3], D8 li, const D8 hj[3], D8 lj) {
-  const D8 snout = splat_d8(kSnoutOffset);
-  const D8 ki = snout * li, kj = snout * lj, mli = -li, mlj = -lj;
+inline AxisPair axis_pair(const F8 hi[3], F8 li, const F8 hj[3], F8 lj) {
+  const F8 snout = splat(float(kSnoutOffset));
+  const F8 ki = snout * li, kj = snout * lj, mli = -li, mlj = -lj;
   AxisPair q;
   for (int k = 0; k < 3; ++k) {
     q.p1[k] = ki * hi[k];
@@ -141,33 +156,31 @@ inline AxisPair axis_pair(const D8 hi[3], D8 li, const D8 hj[3], D8 lj) {
   q.a = li * li;
   q.e = lj * lj;
   q.b = (q.d1[0] * q.d2[0] + q.d1[1] * q.d2[1]) + q.d1[2] * q.d2[2];
-  const D8 ae = q.a * q.e;
-  const D8 denom = ae - q.b * q.b;  // >= 0; 0 when parallel
-  q.skew = denom > splat_d8(1e-12) * ae;
-  const D8 inv_ae = splat_d8(1.0) / ae;
+  const F8 ae = q.a * q.e;
+  const F8 inv_ae = splat(1.0f) / ae;
   q.inv_a = q.e * inv_ae;
   q.inv_e = q.a * inv_ae;
-  q.inv_denom = splat_d8(1.0) / denom;
+  q.inv_denom = splat(1.0f) / ((ae + splat(kParallelPull) * ae) - q.b * q.b);
   return q;
 }
 // r = x_j - x_i. Returns the vector from fish i's closest point to fish j's, and s, how far
 // along fish i's axis (0 snout, 1 tail tip) its closest point lies.
 struct AxisGap {
-  D8 x, y, z, s;
+  F8 x, y, z, s;
 };
-inline AxisGap axis_gap(const AxisPair& q, D8 rx, D8 ry, D8 rz) {
-  const D8 zero = splat_d8(0.0), one = splat_d8(1.0);
-  const D8 p2x = rx + q.p2[0], p2y = ry + q.p2[1], p2z = rz + q.p2[2];
-  const D8 wx = q.p1[0] - p2x, wy = q.p1[1] - p2y, wz = q.p1[2] - p2z;
-  const D8 c = (q.d1[0] * wx + q.d1[1] * wy) + q.d1[2] * wz;
-  const D8 f = (q.d2[0] * wx + q.d2[1] * wy) + q.d2[2] * wz;
+inline AxisGap axis_gap(const AxisPair& q, F8 rx, F8 ry, F8 rz) {
+  const F8 zero = splat(0.0f), one = splat(1.0f);
+  const F8 p2x = rx + q.p2[0], p2y = ry + q.p2[1], p2z = rz + q.p2[2];
+  const F8 wx = q.p1[0] - p2x, wy = q.p1[1] - p2y, wz = q.p1[2] - p2z;
+  const F8 c = (q.d1[0] * wx + q.d1[1] * wy) + q.d1[2] * wz;
+  const F8 f = (q.d2[0] * wx + q.d2[1] * wy) + q.d2[2] * wz;
   // s for t clamped to either end, -c / a at t = 0 and (b - c) / a at t = 1, taken before t is
   // known: beside the chain of two divisions that finds t, not after it.
-  const D8 s_at_0 = clamp01(-c * q.inv_a), s_at_1 = clamp01((q.b - c) * q.inv_a);
-  D8 s = select(q.skew, clamp01((q.b * f - c * q.e) * q.inv_denom), zero);
-  D8 t = (q.b * s + f) * q.inv_e;
-  const MD8 below = t < zero;
-  const MD8 above = and_not(t > one, below);
+  const F8 s_at_0 = clamp01(-c * q.inv_a), s_at_1 = clamp01((q.b - c) * q.inv_a);
+  F8 s = clamp01((q.b * f - c * q.e) * q.inv_denom);
+  F8 t = (q.b * s + f) * q.inv_e;
+  const M8 below = t < zero;
+  const M8 above = and_not(t > one, below);
   s = select(below, s_at_0, select(above, s_at_1, s));
   t = select(below, zero, select(above, one, t));
   return {(p2x + t * q.d2[0]) - (q.p1[0] + s * q.d1[0]), (p2y + t * q.d2[1]) - (q.p1[1] + s * q.d1[1]),
@@ -211,20 +224,20 @@ inline void contacts(Contacts& k, const NeighbourData& data, PushSums& sums) {
     store(k.c[kClz] + q, dz + look * (sj * load(k.c[kChz] + q) - si * load(k.c[kCiz] + q)));
     store(k.c[kCd] + q, sqrt((dx * dx + dy * dy) + dz * dz));
   }
-  const D8 snout = splat_d8(kSnoutOffset);
+  const F8 snout = splat(float(kSnoutOffset));
   for (int q = 0; q < padded; q += kLanes) {
-    const D8 hi[3] = {load_d8(k.c[kCix] + q), load_d8(k.c[kCiy] + q), load_d8(k.c[kCiz] + q)};
-    const D8 hj[3] = {load_d8(k.c[kChx] + q), load_d8(k.c[kChy] + q), load_d8(k.c[kChz] + q)};
-    const AxisPair pair = axis_pair(hi, load_d8(k.c[kCli] + q), hj, load_d8(k.c[kCl] + q));
-    const AxisGap now = axis_gap(pair, load_d8(k.c[kCx] + q), load_d8(k.c[kCy] + q), load_d8(k.c[kCz] + q));
-    const AxisGap later = axis_gap(pair, load_d8(k.c[kClx] + q), load_d8(k.c[kCly] + q), load_d8(k.c[kClz] + q));
-    store_d8(k.gap[kGx] + q, now.x);
-    store_d8(k.gap[kGy] + q, now.y);
-    store_d8(k.gap[kGz] + q, now.z);
-    store_d8(k.gap[kGlx] + q, later.x);
-    store_d8(k.gap[kGly] + q, later.y);
-    store_d8(k.gap[kGlz] + q, later.z);
-    store_d8(k.gap[kGahead] + q, snout - now.s);
+    const F8 hi[3] = {load(k.c[kCix] + q), load(k.c[kCiy] + q), load(k.c[kCiz] + q)};
+    const F8 hj[3] = {load(k.c[kChx] + q), load(k.c[kChy] + q), load(k.c[kChz] + q)};
+    const AxisPair pair = axis_pair(hi, load(k.c[kCli] + q), hj, load(k.c[kCl] + q));
+    const AxisGap now = axis_gap(pair, load(k.c[kCx] + q), load(k.c[kCy] + q), load(k.c[kCz] + q));
+    const AxisGap later = axis_gap(pair, load(k.c[kClx] + q), load(k.c[kCly] + q), load(k.c[kClz] + q));
+    store(k.gap[kGx] + q, now.x);
+    store(k.gap[kGy] + q, now.y);
+    store(k.gap[kGz] + q, now.z);
+    store(k.gap[kGlx] + q, later.x);
+    store(k.gap[kGly] + q, later.y);
+    store(k.gap[kGlz] + q, later.z);
+    store(k.gap[kGahead] + q, snout - now.s);
   }
   // Personal space: bodies are rods, so it is measured between the two body axes. Inside
   // collision_distance the push away grows linearly to 1 at contact. Where the bodies are

@@ -1,4 +1,4 @@
-// Eight float lanes and four double lanes on AVX2: one 256-bit register each.
+// Eight float lanes on AVX2: one 256-bit register.
 //
 // The same interface as simd_pack_baseline.h, lane for lane: every operation is one IEEE
 // operation per lane (add, subtract, multiply, divide, square root, compare, select, convert),
@@ -26,8 +26,6 @@ namespace {
 
 struct F8 { __m256 v; };
 struct M8 { __m256 v; };  // all ones or all zeros per lane
-struct D4 { __m256d v; };
-struct MD4 { __m256d v; };
 
 inline F8 splat(float a) { return {_mm256_set1_ps(a)}; }
 inline F8 load(const float* p) { return {_mm256_loadu_ps(p)}; }
@@ -174,19 +172,6 @@ inline void pack_store_index(int* dst, int base, __m256i permutation, int shift)
   const __m256i index = _mm256_add_epi32(_mm256_set1_epi32(base), permutation);
   _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst), _mm256_slli_epi32(index, shift));
 }
-
-inline D4 splat_d(double a) { return {_mm256_set1_pd(a)}; }
-inline D4 load_d(const float* p) { return {_mm256_cvtps_pd(_mm_loadu_ps(p))}; }  // exact
-inline void store_d(float* p, D4 a) { _mm_storeu_ps(p, _mm256_cvtpd_ps(a.v)); }  // round to nearest
-inline D4 operator+(D4 a, D4 b) { return {_mm256_add_pd(a.v, b.v)}; }
-inline D4 operator-(D4 a, D4 b) { return {_mm256_sub_pd(a.v, b.v)}; }
-inline D4 operator*(D4 a, D4 b) { return {_mm256_mul_pd(a.v, b.v)}; }
-inline D4 operator/(D4 a, D4 b) { return {_mm256_div_pd(a.v, b.v)}; }
-inline D4 operator-(D4 a) { return {_mm256_xor_pd(a.v, _mm256_set1_pd(-0.0))}; }
-inline MD4 operator<(D4 a, D4 b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_LT_OQ)}; }
-inline MD4 operator>(D4 a, D4 b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_GT_OQ)}; }
-inline MD4 and_not(MD4 a, MD4 b) { return {_mm256_andnot_pd(b.v, a.v)}; }
-inline D4 select(MD4 m, D4 a, D4 b) { return {_mm256_blendv_pd(b.v, a.v, m.v)}; }
 
 #if !defined(__AVX512DQ__)  // AVX-512 has a 64-bit multiply: simd_wide_avx512.h's bits24_lanes
 // a * b mod 2^64 in each of four 64-bit lanes, from 32 x 32 -> 64-bit products: AVX2 has no

@@ -1,5 +1,4 @@
-// Eight float lanes and four double lanes on baseline x86-64 (SSE2): each a pair of 128-bit
-// registers.
+// Eight float lanes on baseline x86-64 (SSE2): a pair of 128-bit registers.
 //
 // The same interface as simd_pack_avx2.h, lane for lane, with the same IEEE operation per lane,
 // so a kernel written against it gives the same bits on either path. SSE2 has no variable
@@ -19,8 +18,6 @@ namespace {
 
 struct F8 { __m128 lo, hi; };
 struct M8 { __m128 lo, hi; };  // all ones or all zeros per lane
-struct D4 { __m128d lo, hi; };
-struct MD4 { __m128d lo, hi; };
 
 inline F8 splat(float a) { return {_mm_set1_ps(a), _mm_set1_ps(a)}; }
 inline F8 load(const float* p) { return {_mm_loadu_ps(p), _mm_loadu_ps(p + 4)}; }
@@ -167,30 +164,6 @@ inline void fill_ints(int* dst, int value) {  // dst[0..8) = value
 inline void pack_store_index(int* dst, int base, PackLanes p, int shift) {
   int n = 0;
   for (int m = p.mask; m; m &= m - 1) dst[n++] = (base + __builtin_ctz(m)) << shift;
-}
-
-inline D4 splat_d(double a) { return {_mm_set1_pd(a), _mm_set1_pd(a)}; }
-inline D4 load_d(const float* p) {  // exact
-  const __m128 f = _mm_loadu_ps(p);
-  return {_mm_cvtps_pd(f), _mm_cvtps_pd(_mm_movehl_ps(f, f))};
-}
-inline void store_d(float* p, D4 a) {  // round to nearest
-  _mm_storeu_ps(p, _mm_movelh_ps(_mm_cvtpd_ps(a.lo), _mm_cvtpd_ps(a.hi)));
-}
-inline D4 operator+(D4 a, D4 b) { return {_mm_add_pd(a.lo, b.lo), _mm_add_pd(a.hi, b.hi)}; }
-inline D4 operator-(D4 a, D4 b) { return {_mm_sub_pd(a.lo, b.lo), _mm_sub_pd(a.hi, b.hi)}; }
-inline D4 operator*(D4 a, D4 b) { return {_mm_mul_pd(a.lo, b.lo), _mm_mul_pd(a.hi, b.hi)}; }
-inline D4 operator/(D4 a, D4 b) { return {_mm_div_pd(a.lo, b.lo), _mm_div_pd(a.hi, b.hi)}; }
-inline D4 operator-(D4 a) {
-  const __m128d sign = _mm_set1_pd(-0.0);
-  return {_mm_xor_pd(a.lo, sign), _mm_xor_pd(a.hi, sign)};
-}
-inline MD4 operator<(D4 a, D4 b) { return {_mm_cmplt_pd(a.lo, b.lo), _mm_cmplt_pd(a.hi, b.hi)}; }
-inline MD4 operator>(D4 a, D4 b) { return {_mm_cmpgt_pd(a.lo, b.lo), _mm_cmpgt_pd(a.hi, b.hi)}; }
-inline MD4 and_not(MD4 a, MD4 b) { return {_mm_andnot_pd(b.lo, a.lo), _mm_andnot_pd(b.hi, a.hi)}; }
-inline D4 select(MD4 m, D4 a, D4 b) {
-  return {_mm_or_pd(_mm_and_pd(m.lo, a.lo), _mm_andnot_pd(m.lo, b.lo)),
-          _mm_or_pd(_mm_and_pd(m.hi, a.hi), _mm_andnot_pd(m.hi, b.hi))};
 }
 
 // Eight lanes of float(mix64(key[l] ^ salt) >> 40) (24-bit integers, exact in float), lane by

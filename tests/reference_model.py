@@ -81,6 +81,11 @@ def boundary_push(x: np.ndarray, heading: np.ndarray, lengths: np.ndarray, p) ->
     return push + np.where((against > 0)[:, None], against[:, None] * across, 0.0)
 
 
+# How strongly the closest point between nearly parallel body axes is pulled toward fish i's
+# snout (kParallelPull, neighbour_kernel_impl.h).
+PARALLEL_PULL = 1e-4
+
+
 def axis_gaps(r, heading, lengths):
     """gap[i, j]: from the closest point of fish i's body axis to the closest point of fish j's,
     for r[i, j] = x_j - x_i (Ericson 2005, 5.1.9, for every pair at once)."""
@@ -94,8 +99,9 @@ def axis_gaps(r, heading, lengths):
     b = (d1 * d2).sum(axis=2)
     c = (d1 * w).sum(axis=2)
     f = (d2 * w).sum(axis=2)
-    denom = a * e - b * b
-    s = np.where(denom > 1e-12 * a * e, np.clip((b * f - c * e) / np.where(denom > 0, denom, 1), 0, 1), 0.0)
+    # The lines' closest point regularised toward fish i's snout where the axes are nearly
+    # parallel: the least of |w + s d1 - t d2|^2 + PARALLEL_PULL a s^2 (neighbour_kernel_impl.h).
+    s = np.clip((b * f - c * e) / ((1 + PARALLEL_PULL) * a * e - b * b), 0, 1)
     t = (b * s + f) / e
     s = np.where(t < 0, np.clip(-c / a, 0, 1), np.where(t > 1, np.clip((b - c) / a, 0, 1), s))
     t = np.clip(t, 0, 1)

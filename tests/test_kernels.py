@@ -19,7 +19,7 @@ SCENARIOS = {
     "box": dict(count=100, seed=8, boundary="box", boundary_size=(0.6, 0.5, 0.4), wander=2.0),
     "mixed_lengths": dict(count=400, seed=5, body_length_spread=0.3, field_of_view=200.0),
     # Every heading the same at the spawn and no random turn, packed: every pair's body axes
-    # parallel at first, the closest points' branch for lines that do not cross.
+    # parallel at first: the closest points' denominator is its regularisation alone.
     "parallel": dict(count=300, seed=6, heading_spread=0.0, wander=0.0, optimal_distance=0.4, collision_distance=0.6),
 }
 
@@ -124,7 +124,7 @@ def test_environment_variable_naming_no_path_is_warned_of():
 def test_exact_early_outs_change_nothing(restore_path):
     # The personal-space test skips pairs whose body axes cannot be within the collision
     # distance (separating axes, with a margin far above rounding); without the skips every
-    # sensed pair gets the full closest-point test in double, and nothing may change.
+    # sensed pair gets the full closest-point test, and nothing may change.
     for name in ("default", "crowded", "parallel"):
         params = shoal.SchoolParams(**SCENARIOS[name])
         core._set_contact_early_outs(True)

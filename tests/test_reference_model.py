@@ -5,6 +5,7 @@ import pytest
 
 import reference_model as ref
 import shoal
+from conftest import segment_distances
 
 FRACTIONS = np.array(shoal.bone_length_fractions())
 
@@ -80,6 +81,63 @@ def test_the_deep_bodies_scenario_moves_bodies_apart():
     x, heading, *_ = state_of(school)
     moves = np.linalg.norm(ref.separation(x, heading, school.body_lengths.astype(np.float64), school.params), axis=1)
     assert (moves > 0).sum() >= 10
+
+
+def test_nearly_parallel_axes_gap_is_the_least_to_within_the_regularisation():
+    # The closest point between nearly parallel axes is pulled toward fish i's snout
+    # (kParallelPull): the gap found is between points of the two segments, so never shorter
+    # than the least (conftest.segment_distances, Ericson's exact test), and at most about
+    # sqrt(PARALLEL_PULL) / 2 l longer (0.005 l; the derivation in neighbour_kernel_impl.h).
+    rng = np.random.default_rng(7)
+    n = 300
+    h0 = np.array([0.6, -0.48, 0.64])
+    tilt = rng.normal(size=(n, 3)) * (10 ** rng.uniform(-6, -1, n))[:, None]
+    heading = h0 + tilt - (tilt @ h0)[:, None] * h0
+    heading /= np.linalg.norm(heading, axis=1, keepdims=True)
+    x = rng.uniform(-1, 1, size=(n, 3)) * 0.6
+    lengths = np.ones(n)
+    r = x[None, :, :] - x[:, None, :]
+    gap, ahead = ref.axis_gaps(r, heading, lengths)
+    i, j = np.nonzero(~np.eye(n, dtype=bool))
+    snout, tail = x + 0.3 * heading, x - 0.7 * heading
+    least = segment_distances(snout[i], tail[i], snout[j], tail[j])
+    excess = np.linalg.norm(gap[i, j], axis=1) - least
+    assert excess.min() > -1e-7  # the oracle's own rounding, for axes within 1e-6 rad of parallel
+    assert excess.max() < np.sqrt(ref.PARALLEL_PULL) / 2
+    assert excess.max() > 1e-4  # some pairs are pulled: the angles reach sqrt(PARALLEL_PULL)
+    assert np.all((ahead >= -0.7) & (ahead <= 0.3))
+
+
+def test_nearly_parallel_stacked_fish_push_turns_on_smoothly():
+    # Fish 1 is 0.15 L above fish 0 and 0.2 L behind, turned by a small angle about the vertical:
+    # for every angle but zero their axes' projections cross 0.5 L behind fish 0's snout, behind
+    # its turning point, where the push across the body is faded out; for parallel axes the
+    # contact is taken at the snout. Without the regularisation the push jumped between the two
+    # at parallel (in double, and in float it wandered with rounding within about a degree of
+    # it); with it the push turns on smoothly within about sqrt(kParallelPull) of parallel, and the
+    # kernel, in float, gives the double reference's push at every angle.
+    school = shoal.School(shoal.SchoolParams(count=2, seed=1, body_length_spread=0.0))
+    length = float(school.body_lengths[0])
+    speed = 2 * length
+    angles = np.arange(-500, 501) * 1e-4  # rad, zero among them
+    got, want = [], []
+    for angle in angles:
+        x = np.array([[0, 0, 0], [-0.2 * length, 0, 0.15 * length]], np.float32)
+        h = np.array([[1, 0, 0], [np.cos(angle), np.sin(angle), 0]], np.float32)
+        school.set_state(x, speed * h)
+        got.append(school.steering()["collision"][0])
+        _, heading, speeds, *_ = state_of(school)
+        want.append(ref.steering_requests(school.positions.astype(np.float64), heading, speeds,
+                                          school.body_lengths.astype(np.float64), school.params)[0][0])
+    got, want = np.array(got, dtype=np.float64), np.array(want)
+    scale = np.abs(want).max()
+    # Full push at parallel, none across the body a few sqrt(kParallelPull) away.
+    assert abs(want[500, 2]) > 0.9 * scale and abs(want[0, 2]) < 0.05 * scale
+    # s's rounding in float, at most about 10 epsilon |w| / (kParallelPull l) (0.003 here),
+    # moves the push's fade by five times that.
+    np.testing.assert_allclose(got, want, atol=5e-3 * scale)
+    # No jump between angles 1e-4 rad apart (it was the whole push).
+    assert np.abs(np.diff(got, axis=0)).max() < 0.05 * scale
 
 
 def test_orientation_and_bone_angles_match_reference(school):
