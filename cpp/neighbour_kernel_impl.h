@@ -343,9 +343,8 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
   const F8 li = splat(f.length), si = splat(f.speed);
   const F8 optimal = splat(f.optimal), cos_half = splat(f.cos_half_view);
   const F8 personal = splat(f.personal);
-  // How far fish i's axis reaches along a unit axis u per unit of h_i . u, forward and back,
-  // and fish j's toward fish i per unit of h_j . u, from behind and from ahead.
-  const F8 li_ahead = li * splat(float(kSnoutOffset)), li_behind = li * splat(float(kSnoutOffset - 1.0));
+  // How far fish j's axis reaches toward fish i along a unit axis u per unit of h_j . u, from
+  // behind and from ahead.
   const F8 tail_share = splat(float(1.0 - kSnoutOffset)), snout_share = splat(float(-kSnoutOffset));
   const F8 look = splat(kLookAhead), relative = splat(1e-4f);
   // The contact pre-test's: how far fish i swims in kLookAhead (m), and its share of the
@@ -383,43 +382,41 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
     sums.spring[2] = sums.spring[2] + keep(visible, stretch * dz);
 
     // Can the axes be within personal space, now or kLookAhead on? Projected on any unit
-    // axis u, two segments are at least as far apart as their projections (separating axis):
-    // fish i's axis spans li [kSnoutOffset - 1, kSnoutOffset] (h_i . u) about its reference
-    // point, fish j's likewise, and the centres r . u apart, or (r + closing) . u later. Two
-    // axes u are tried: along r, and across fish i's heading toward j (fish side by side). A
-    // pair whose gap is sure to be at least the collision distance, by a margin far above
-    // float rounding, is skipped: the closest-point test would find no push (this changes
-    // nothing in the results). Both tests are taken times the length of the unnormalised axis
-    // (r, or q = r across h_i), which is positive, so they need no division; the second is
-    // squared, sep_q > threshold |q| as sep_q > 0 and sep_q^2 > threshold^2 |q|^2, so it needs
-    // no square root: off the chain of latencies that ends in the pack below. The closing
-    // velocity's projections come from the dot products already taken: with c = kLookAhead
-    // (s_j h_j - s_i h_i), c . r = kLookAhead (s_j (h_j . r) - s_i (h_i . r)), and since
-    // q = r - (h_i . r) h_i, h_j . q = h_j . r - (h_i . r)(h_i . h_j) and c . q = c . r -
-    // (h_i . r) kLookAhead (s_j (h_i . h_j) - s_i). Each is off from the direct sum by a few
-    // roundings of terms up to d or kLookAhead (s_i + s_j) d, well inside the margin, which is
-    // 1e-4 d times |r| or |q|, and |q| is at least the collision distance where the test can
-    // pass. (|q|^2 is summed from q itself: d^2 - (h_i . r)^2 would cancel for a fish far
-    // ahead in line.)
+    // axis u, two segments are at least as far apart as their projections (separating axis).
+    // The axis tried is across fish i's heading toward j (fish side by side), u = q / |q| with
+    // q = r - (h_i . r) h_i: fish i's axis projects to a point (h_i . u = 0), fish j's spans
+    // lj [kSnoutOffset - 1, kSnoutOffset] (h_j . u) about its reference point, and the centres
+    // are |q| apart now, or (q + closing) . u later. A pair whose gap is sure to be at least the
+    // collision distance, by a margin far above float rounding, is skipped: the closest-point
+    // test would find no push (this changes nothing in the results). The test is taken times
+    // |q|, which is positive, and squared, sep_q > threshold |q| as sep_q > 0 and sep_q^2 >
+    // threshold^2 |q|^2, so it needs no division and no square root: off the chain of latencies
+    // that ends in the pack below. The closing velocity's projection comes from the dot products
+    // taken: with c = kLookAhead (s_j h_j - s_i h_i), c . r = kLookAhead (s_j (h_j . r) - s_i
+    // (h_i . r)), and since q = r - (h_i . r) h_i, h_j . q = h_j . r - (h_i . r)(h_i . h_j) and
+    // c . q = c . r - (h_i . r) kLookAhead (s_j (h_i . h_j) - s_i). Each is off from the direct
+    // sum by a few roundings of terms up to d or kLookAhead (s_i + s_j) d, well inside the
+    // margin, which is 1e-4 d times |q|, and |q| is at least the collision distance where the
+    // test can pass. (|q|^2 is summed from q itself: d^2 - (h_i . r)^2 would cancel for a fish
+    // far ahead in line.) A second axis, along r, parted fish in line ahead or behind, which
+    // this one cannot: 4.4 candidates a fish of 10,000 against 4.85 without it, but its terms
+    // cost stage B more than stage C's extra pairs (bench/README.md, "Stage C in float").
     const F8 lj = rec[kRecordLength], sj = rec[kRecordSpeed];
     M8 candidate = valid;
     if (!data.exhaustive_contacts) {
       const F8 aj = (hjx * dx + hjy * dy) + hjz * dz;     // h_j . r
       const F8 hh = (hjx * hix + hjy * hiy) + hjz * hiz;  // h_i . h_j
       const F8 reach_j = look * sj;  // m, how far fish j swims in kLookAhead
-      const F8 closing_u = reach_j * aj - reach_i * along;
-      const F8 extent_i = max(li_ahead * along, li_behind * along);
-      const F8 extent_j = lj * max(tail_share * aj, snout_share * aj);
-      const F8 separation = (d2 + min(closing_u, zero)) - extent_i - extent_j;  // times d
+      const F8 closing_r = reach_j * aj - reach_i * along;  // c . r
       const F8 qx = dx - along * hix, qy = dy - along * hiy, qz = dz - along * hiz;
       const F8 q2 = (qx * qx + qy * qy) + qz * qz;
       const F8 bj = aj - along * hh;
       const F8 extent_q = lj * max(tail_share * bj, snout_share * bj);
-      const F8 closing_q = closing_u - along * (reach_j * hh - reach_i);
+      const F8 closing_q = closing_r - along * (reach_j * hh - reach_i);
       const F8 separation_q = (q2 + min(closing_q, zero)) - extent_q;  // times |q|
       const F8 threshold = margin_i + relative * ((d + lj) + reach_j);
       const M8 apart_q = (separation_q > zero) & (separation_q * separation_q > (threshold * threshold) * q2);
-      candidate = and_not(and_not(valid, separation > threshold * d), apart_q);
+      candidate = and_not(valid, apart_q);
     }
     const int mask = bits(candidate);
     const auto pack = pack_permutation(mask);

@@ -123,7 +123,7 @@ def test_environment_variable_naming_no_path_is_warned_of():
 
 def test_exact_early_outs_change_nothing(restore_path):
     # The personal-space test skips pairs whose body axes cannot be within the collision
-    # distance (separating axes, with a margin far above rounding); without the skips every
+    # distance (a separating axis, with a margin far above rounding); without the skips every
     # sensed pair gets the full closest-point test, and nothing may change.
     for name in ("default", "crowded", "parallel"):
         params = shoal.SchoolParams(**SCENARIOS[name])
