@@ -80,11 +80,12 @@ enum { kClx = kCFields, kCly, kClz, kCd, kCRows };
 // Stage C's results: the gap vector now and kLookAhead on, and where along fish i's axis the
 // contact is now (kSnoutOffset - s).
 enum { kGx, kGy, kGz, kGlx, kGly, kGlz, kGahead, kGFields };
+constexpr int kRow = kContactCapacity + kLanes;  // floats from one field's row to the next
 struct Contacts {
   int n = 0;
   alignas(32) int owner[kContactCapacity + kLanes];  // index into the output
-  alignas(32) float c[kCRows][kContactCapacity + kLanes];
-  alignas(32) float gap[kGFields][kContactCapacity + kLanes];
+  alignas(32) float c[kCRows][kRow];
+  alignas(32) float gap[kGFields][kRow];
 };
 
 // Stage C's sums of a call's fish, fish by fish as 8-float records (kPushFloats): a pair's six
@@ -351,11 +352,15 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
   // threshold, the collision distance and the margin's terms of its own.
   const F8 reach_i = look * si;
   const F8 margin_i = personal + relative * (li + reach_i);
+  // Held here, not read through k and data in each pack: the stores below may alias them.
+  const char* const records = reinterpret_cast<const char*>(data.record);
+  const bool exhaustive = data.exhaustive_contacts;
+  int count = k.n;  // candidates
   for (int p = 0; p < n; p += kLanes) {
     const M8 valid = lanes_below(n - p);
     const int* j = b.j + p;
     F8 rec[kRecordFloats];
-    gather_records(reinterpret_cast<const char*>(data.record), j, rec);
+    gather_records(records, j, rec);
     // r and d2 again, the same operations as in stage A: the same bits.
     const F8 dx = rec[kRecordX] - px, dy = rec[kRecordY] - py, dz = rec[kRecordZ] - pz;
     const F8 d2 = (dx * dx + dy * dy) + dz * dz;
@@ -403,7 +408,7 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
     // cost stage B more than stage C's extra pairs (bench/README.md, "Stage C in float").
     const F8 lj = rec[kRecordLength], sj = rec[kRecordSpeed];
     M8 candidate = valid;
-    if (!data.exhaustive_contacts) {
+    if (!exhaustive) {
       const F8 aj = (hjx * dx + hjy * dy) + hjz * dz;     // h_j . r
       const F8 hh = (hjx * hix + hjy * hiy) + hjz * hiz;  // h_i . h_j
       const F8 reach_j = look * sj;  // m, how far fish j swims in kLookAhead
@@ -421,25 +426,32 @@ inline void sensed_batch(const NeighbourData& data, const Self& f, Scratch& b, i
     const int mask = bits(candidate);
     const auto pack = pack_permutation(mask);
     // One base and fixed offsets: the fields are rows of one array.
-    float* const c = &k.c[0][0] + k.n;
-    constexpr int row = kContactCapacity + kLanes;
-    pack_store(c + kCx * row, dx, pack);
-    pack_store(c + kCy * row, dy, pack);
-    pack_store(c + kCz * row, dz, pack);
-    pack_store(c + kChx * row, hjx, pack);
-    pack_store(c + kChy * row, hjy, pack);
-    pack_store(c + kChz * row, hjz, pack);
-    pack_store(c + kCl * row, lj, pack);
-    pack_store(c + kCsj * row, sj, pack);
-    store(c + kCix * row, hix);
-    store(c + kCiy * row, hiy);
-    store(c + kCiz * row, hiz);
-    store(c + kCli * row, li);
-    store(c + kCpersonal * row, personal);
-    store(c + kCsi * row, si);
-    for (int l = 0; l < kLanes; ++l) k.owner[k.n + l] = owner;
-    k.n += __builtin_popcount(mask);
+    float* const c = &k.c[0][0] + count;
+    pack_store(c + kCx * kRow, dx, pack);
+    pack_store(c + kCy * kRow, dy, pack);
+    pack_store(c + kCz * kRow, dz, pack);
+    pack_store(c + kChx * kRow, hjx, pack);
+    pack_store(c + kChy * kRow, hjy, pack);
+    pack_store(c + kChz * kRow, hjz, pack);
+    pack_store(c + kCl * kRow, lj, pack);
+    pack_store(c + kCsj * kRow, sj, pack);
+    count += __builtin_popcount(mask);
   }
+  // Fish i's own fields and its index, the same for all its candidates: once a call, not a pack
+  // (at least once, whether or not there are any: no branch to mispredict in most calls).
+  int q = k.n;
+  do {
+    float* const c = &k.c[0][0] + q;
+    store(c + kCix * kRow, hix);
+    store(c + kCiy * kRow, hiy);
+    store(c + kCiz * kRow, hiz);
+    store(c + kCli * kRow, li);
+    store(c + kCpersonal * kRow, personal);
+    store(c + kCsi * kRow, si);
+    fill_ints(k.owner + q, owner);
+    q += kLanes;
+  } while (q < count);
+  k.n = count;
 }
 
 // Stage A's test, one pack: which lanes are within range and not at the fish's own place (which
