@@ -97,6 +97,12 @@ enum { kPushX, kPushY, kPushZ, kMoveX, kMoveY, kMoveZ, kPushFloats = 8 };
 struct PushSums {
   alignas(32) float fish[kSenseStride][kPushFloats];
 };
+// Stage B's sums of a call's fish, likewise as 8-float records (the visible neighbours'
+// heading sum, x, y, z, then their spring sum): a fish's lanes summed all at once (lane_sums),
+// then into the output eight fish at a time, as the pushes are.
+struct LaneTotals {
+  alignas(32) float fish[kSenseStride][kPushFloats];
+};
 // Eight records in a row, as gather_records and scatter_records take them: their byte offsets.
 constexpr int kPushBytes = kPushFloats * int(sizeof(float));
 constexpr int kEightPushes[kLanes] = {0 * kPushBytes, 1 * kPushBytes, 2 * kPushBytes, 3 * kPushBytes,
@@ -107,6 +113,7 @@ struct Scratch {
   alignas(32) int j[kBatch + kLanes];  // sensed neighbours' record offsets (kRecordShift)
   Contacts contacts;
   PushSums pushes;
+  LaneTotals totals;
 };
 
 // Closest approach between the two fish's straight body axes, each from the snout (kSnoutOffset
@@ -314,23 +321,17 @@ inline void contacts(Contacts& k, const NeighbourData& data, PushSums& sums) {
   k.n = 0;
 }
 
-// Stage C's sums of the call's fish [0, count) into the output's rows (neighbour_kernel.h):
-// eight fish at a time through a transpose, the rest one by one.
-inline void write_pushes(const PushSums& sums, int count, float* out) {
+// Records of the call's fish [0, count), their first six fields, into the output's rows
+// (neighbour_kernel.h) `row[0, 6)`: eight fish at a time through a transpose, the rest one by one.
+inline void write_records(const float (*records)[kPushFloats], int count, const int row[6], float* out) {
   int w = 0;
   for (; w + kLanes <= count; w += kLanes) {
     F8 field[kPushFloats];
-    gather_records(reinterpret_cast<const char*>(sums.fish[w]), kEightPushes, field);
-    for (int a = 0; a < 3; ++a) {
-      store(&sum_at(out, kPersonalX + a, w), field[kPushX + a]);
-      store(&sum_at(out, kSeparationX + a, w), field[kMoveX + a]);
-    }
+    gather_records(reinterpret_cast<const char*>(records[w]), kEightPushes, field);
+    for (int a = 0; a < 6; ++a) store(&sum_at(out, row[a], w), field[a]);
   }
   for (; w < count; ++w) {
-    for (int a = 0; a < 3; ++a) {
-      sum_at(out, kPersonalX + a, w) = sums.fish[w][kPushX + a];
-      sum_at(out, kSeparationX + a, w) = sums.fish[w][kMoveX + a];
-    }
+    for (int a = 0; a < 6; ++a) sum_at(out, row[a], w) = records[w][a];
   }
 }
 
@@ -612,10 +613,9 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, float*
     }
     if ((s - begin) % kGroup == kGroup - 1) contacts(b.contacts, data, b.pushes);
 
-    for (int a = 0; a < 3; ++a) {
-      sum_at(out, kHeadingSumX + a, w) = lane_sum(sums.heading[a]);
-      sum_at(out, kSpringSumX + a, w) = lane_sum(sums.spring[a]);
-    }
+    const F8 lanes[kLanes] = {sums.heading[0], sums.heading[1], sums.heading[2],
+                              sums.spring[0], sums.spring[1], sums.spring[2], zero, zero};
+    store(b.totals.fish[w], lane_sums(lanes));
     // The nearest: the smallest distance, and of the lanes at it the lowest slot. (Each lane
     // keeps the first of its own at its smallest distance, and a list runs up the slots, the
     // grid's rows in turn, except where a periodic grid wraps round: so this is the first in
@@ -637,7 +637,10 @@ void sense_neighbours_impl(const NeighbourData& data, int begin, int end, float*
     sum_at(out, kVisible, w) = float(sums.visible);
   }
   contacts(b.contacts, data, b.pushes);
-  write_pushes(b.pushes, end - begin, out);
+  static constexpr int kPushRows[6] = {kPersonalX, kPersonalY, kPersonalZ, kSeparationX, kSeparationY, kSeparationZ};
+  static constexpr int kTotalRows[6] = {kHeadingSumX, kHeadingSumY, kHeadingSumZ, kSpringSumX, kSpringSumY, kSpringSumZ};
+  write_records(b.pushes.fish, end - begin, kPushRows, out);
+  write_records(b.totals.fish, end - begin, kTotalRows, out);
 }
 
 }  // namespace

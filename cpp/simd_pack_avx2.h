@@ -70,6 +70,14 @@ inline float lane_sum(F8 a) {
   t = _mm256_add_ps(t, _mm256_permute_ps(t, 0x4E));              // lane 4k: (4k + 4k+1) + (4k+2 + 4k+3)
   return _mm_cvtss_f32(_mm_add_ss(_mm256_castps256_ps128(t), _mm256_extractf128_ps(t, 1)));
 }
+// Eight packs' lane sums at once, lane k lane_sum(a[k]) to the bit: the same pairs added in the
+// same order (horizontal adds, then the halves).
+inline F8 lane_sums(const F8 a[8]) {
+  const __m256 s01 = _mm256_hadd_ps(a[0].v, a[1].v), s23 = _mm256_hadd_ps(a[2].v, a[3].v);
+  const __m256 s45 = _mm256_hadd_ps(a[4].v, a[5].v), s67 = _mm256_hadd_ps(a[6].v, a[7].v);
+  const __m256 s03 = _mm256_hadd_ps(s01, s23), s47 = _mm256_hadd_ps(s45, s67);  // halves' sums
+  return {_mm256_add_ps(_mm256_permute2f128_ps(s03, s47, 0x20), _mm256_permute2f128_ps(s03, s47, 0x31))};
+}
 inline float lane_min(F8 a) {  // exact, so the order of the pairwise minima does not matter
   __m128 m = _mm_min_ps(_mm256_castps256_ps128(a.v), _mm256_extractf128_ps(a.v, 1));
   m = _mm_min_ps(m, _mm_movehl_ps(m, m));

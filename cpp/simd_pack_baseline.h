@@ -82,6 +82,12 @@ inline float lane_sum(F8 a) {
   hi = _mm_add_ps(hi, _mm_shuffle_ps(hi, hi, 0x4E));
   return _mm_cvtss_f32(_mm_add_ss(lo, hi));
 }
+// Eight packs' lane sums at once, lane k lane_sum(a[k]).
+inline F8 lane_sums(const F8 a[8]) {
+  alignas(16) float sum[8];
+  for (int k = 0; k < 8; ++k) sum[k] = lane_sum(a[k]);
+  return {_mm_load_ps(sum), _mm_load_ps(sum + 4)};
+}
 inline float lane_min(F8 a) {  // exact, so the order of the pairwise minima does not matter
   __m128 m = _mm_min_ps(a.lo, a.hi);
   m = _mm_min_ps(m, _mm_movehl_ps(m, m));
