@@ -10,8 +10,8 @@
 //      whether the two body axes can be within personal space at all.
 //   C. The pairs that pass that test, gathered over a group of fish: the closest points
 //      between the two body axes (regularised where nearly parallel), eight pairs at a time,
-//      now and kLookAhead on; then
-//      the pushes, eight at a time, each added to its fish's sum in list order.
+//      now and kLookAhead on; then the pushes, eight at a time, each added to its fish's sum in
+//      list order.
 // Determinism: every step is the same IEEE operation per lane on either path; lane sums are
 // combined in a fixed tree at the end; the personal-space pushes are summed one by one in list
 // order, fish by fish; the list order is the grid's, which depends on the positions and the
@@ -83,7 +83,7 @@ enum { kGx, kGy, kGz, kGlx, kGly, kGlz, kGahead, kGFields };
 constexpr int kRow = kContactCapacity + kLanes;  // floats from one field's row to the next
 struct Contacts {
   int n = 0;
-  alignas(32) int owner[kContactCapacity + kLanes];  // index into the output
+  alignas(32) int owner[kRow];  // index into the output
   alignas(32) float c[kCRows][kRow];
   alignas(32) float gap[kGFields][kRow];
 };
