@@ -23,7 +23,41 @@ constexpr int kInitialEntriesPerSlot = 48;
 // (bench/instructions.py), and an eighth of a cell would save 3 % more.
 constexpr int kGridXDivisions = 4;
 
+std::atomic<bool> nearby_skin_bound{true};
+
+// Each of a box grid's values (dims, x fastest) made the largest within k boxes of it along
+// `axis` (round a periodic grid, clamped at the ends of another); `line` is scratch.
+void widen_along(int axis, int k, const int dims[3], bool periodic, std::vector<float>* values,
+                 std::vector<float>* line) {
+  const int n = dims[axis];
+  if (n == 1) return;
+  const int stride[3] = {1, dims[0], dims[0] * dims[1]};
+  const int b = (axis + 1) % 3, c = (axis + 2) % 3;  // the other two axes
+  line->resize(n);
+  std::vector<float>& was = *line;
+  for (int ib = 0; ib < dims[b]; ++ib) {
+    for (int ic = 0; ic < dims[c]; ++ic) {
+      float* const v = values->data() + ib * stride[b] + ic * stride[c];
+      for (int i = 0; i < n; ++i) was[i] = v[i * stride[axis]];
+      for (int i = 0; i < n; ++i) {
+        float widest = 0.0f;
+        if (2 * k + 1 >= n) {
+          for (int j = 0; j < n; ++j) widest = std::max(widest, was[j]);
+        } else if (periodic) {
+          for (int j = i - k; j <= i + k; ++j) widest = std::max(widest, was[(j + n) % n]);
+        } else {
+          for (int j = std::max(0, i - k); j <= std::min(n - 1, i + k); ++j) widest = std::max(widest, was[j]);
+        }
+        v[i * stride[axis]] = widest;
+      }
+    }
+  }
+}
+
+
 }  // namespace
+
+void set_nearby_skin_bound(bool enabled) { nearby_skin_bound.store(enabled); }
 
 void fill_snapshot(const std::vector<int>& order, const std::vector<Kinematics>& state,
                    const std::vector<FishTraits>& traits, Snapshot* snapshot, ThreadPool& pool) {
@@ -190,6 +224,7 @@ void NeighbourLists::rebuild(const std::vector<Kinematics>& state, const std::ve
   pool.parallel_for(n, [&](int begin, int end) {
     for (int s = begin; s < end; ++s) slot_skin_[s] = skin_[grid_.order()[s]];
   }, kStreamingGrain);
+  set_nearby_skins(c.perception_radius * max_length + 2.0f * max_skin_);
   const int blocks = (n + kListBlock - 1) / kListBlock;
   blocks_.resize(blocks);
   block_data_.resize(blocks);
@@ -202,6 +237,60 @@ void NeighbourLists::rebuild(const std::vector<Kinematics>& state, const std::ve
       1);
   valid_ = true;
   ++rebuilds_;
+}
+
+// Fish i's list holds the fish j within R_i + s_i + s_j, so the scan round it reaches R_i + s_i
+// plus the widest skin it may meet. That was the school's widest, which one straggler sets for
+// every fish (at 100,000 fish the widest skin was twice the widest of 99.9 % of them, 0.16 against
+// 0.08 L, so every scan reached 16 % further). Any such j is within R_max + 2 s_max of fish i,
+// so its cell is within k = ceil(that / cell side) + 1 cells of fish i's cell along each axis
+// (the one more for the cell coordinate's rounding and the scan's widening by 1e-5), and the
+// widest skin of those cells bounds s_j. Kept per box of cells about as long as wide (f cells
+// along x, the grid's shorter axis, one along y and z), which are within ceil(k / f) + 1 boxes
+// (k where f is 1) also across the wrap of a periodic grid, whose last box may be short: each
+// box's widest skin, then the widest over that many boxes along x, y and z in turn (a box
+// filter's maximum is separable). The lists are the same, entry for entry and in order: the
+// kernel's test is the pair's own, and a narrower scan visits a subset of the same rows in the
+// same order, and of the same runs.
+void NeighbourLists::set_nearby_skins(float reach) {
+  nearby_skin_.resize(slot_skin_.size());
+  if (!nearby_skin_bound.load(std::memory_order_relaxed)) {
+    std::fill(nearby_skin_.begin(), nearby_skin_.end(), max_skin_);
+    return;
+  }
+  const GridView g = grid_.view();
+  const float widest_side = 1.0f / std::min({g.inverse_cell_size[0], g.inverse_cell_size[1], g.inverse_cell_size[2]});
+  int f[3], dims[3], reach_boxes[3];
+  for (int a = 0; a < 3; ++a) {
+    f[a] = std::max(1, int(std::lround(widest_side * g.inverse_cell_size[a])));
+    dims[a] = (g.dims[a] + f[a] - 1) / f[a];
+    const int k = int(std::ceil(reach * g.inverse_cell_size[a] * (1.0f + 1e-5f))) + 1;
+    reach_boxes[a] = f[a] == 1 ? k : (k + f[a] - 1) / f[a] + 1;
+  }
+  const int boxes = dims[0] * dims[1] * dims[2];
+  const std::size_t room = std::size_t(grid_.cell_capacity());  // no allocation on later rebuilds
+  if (box_skin_.capacity() < room) box_skin_.reserve(room);
+  if (line_skin_.capacity() < room) line_skin_.reserve(room);
+  box_skin_.assign(boxes, 0.0f);
+  // A box's cells in one row along x hold one run of slots: visit(box, first slot, end).
+  const auto for_each_box_run = [&](auto&& visit) {
+    for (int cz = 0; cz < g.dims[2]; ++cz) {
+      for (int cy = 0; cy < g.dims[1]; ++cy) {
+        const int row = g.dims[0] * (cy + g.dims[1] * cz), boxes_row = dims[0] * (cy / f[1] + dims[1] * (cz / f[2]));
+        for (int bx = 0; bx < dims[0]; ++bx) {
+          const int cells_end = std::min(g.dims[0], (bx + 1) * f[0]);
+          visit(boxes_row + bx, g.cell_start[row + bx * f[0]], g.cell_start[row + cells_end]);
+        }
+      }
+    }
+  };
+  for_each_box_run([&](int box, int begin, int end) {
+    float widest = box_skin_[box];
+    for (int s = begin; s < end; ++s) widest = std::max(widest, slot_skin_[s]);
+    box_skin_[box] = widest;
+  });
+  for (int a = 0; a < 3; ++a) widen_along(a, reach_boxes[a], dims, g.periodic != 0, &box_skin_, &line_skin_);
+  for_each_box_run([&](int box, int begin, int end) { std::fill(&nearby_skin_[0] + begin, &nearby_skin_[0] + end, box_skin_[box]); });
 }
 
 void NeighbourLists::build_block(int block, const Coefficients& c) {
@@ -217,7 +306,7 @@ void NeighbourLists::build_block(int block, const Coefficients& c) {
     int found = 0;
     for (;;) {
       const int capacity = int(entries.size()) - used - kListPadding;
-      found = kernels().list_neighbours(data, s, radius, slot_skin_.data(), max_skin_, entries.data() + used,
+      found = kernels().list_neighbours(data, s, radius, slot_skin_.data(), nearby_skin_[s], entries.data() + used,
                                         capacity);
       if (found + kListPadding <= capacity) break;
       entries.resize(std::max(2 * entries.size(), std::size_t(used) + found + 3 * kListPadding));
@@ -228,6 +317,22 @@ void NeighbourLists::build_block(int block, const Coefficients& c) {
   }
   std::fill(entries.begin() + used, entries.begin() + used + kListPadding, 0);
   block_data_[block] = entries.data();
+}
+
+NeighbourLists::Contents NeighbourLists::contents() const {
+  Contents c;
+  if (scanning_ || !valid_) return c;
+  const int n = int(begin_.size());
+  c.lists.resize(n);
+  for (int s = 0; s < n; ++s) {
+    const int* list = block_data_[s / kListBlock] + begin_[s];
+    for (int k = 0; k < size_[s]; ++k) c.lists[s].push_back(list[k] >> kRecordShift);
+    c.positions.insert(c.positions.end(), {built_at_[s].x, built_at_[s].y, built_at_[s].z});
+    c.skins.push_back(slot_skin_[s]);
+    c.lengths.push_back(snapshot_.record[std::size_t(kRecordFloats) * s + kRecordLength]);
+    c.nearby_skins.push_back(nearby_skin_[s]);
+  }
+  return c;
 }
 
 NeighbourListView NeighbourLists::view() const {

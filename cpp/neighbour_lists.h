@@ -68,6 +68,10 @@ struct SkinRule {
 constexpr int kListsShortLived = 2;
 constexpr int kListsLastAgain = 3;
 
+/// Whether a list rebuild scans round each fish as far as the widest skin near it (default
+/// true) or as the school's widest (false: for tests that the bound changes no list).
+void set_nearby_skin_bound(bool enabled);
+
 class NeighbourLists {
  public:
   /// Makes the lists valid for the fish's positions now: rebuilds the grid and the lists if
@@ -93,6 +97,15 @@ class NeighbourLists {
   const UniformGrid& grid() const { return grid_; }
   NeighbourListView view() const;
 
+  /// Testing: the lists of the last rebuild slot by slot (slots, in list order), the positions
+  /// (m, x y z by slot) and skins (m) they were built from, each slot's length (m) and the widest
+  /// skin its scan allowed for (m); no lists while the grid is scanned.
+  struct Contents {
+    std::vector<std::vector<int>> lists;
+    std::vector<float> positions, skins, lengths, nearby_skins;
+  };
+  Contents contents() const;
+
   /// How many times the lists have been built, and how many substeps sensed from the grid instead.
   std::uint64_t rebuilds() const { return rebuilds_; }
   std::uint64_t scanned_substeps() const { return scanned_; }
@@ -111,6 +124,9 @@ class NeighbourLists {
   float set_reference(const std::vector<Kinematics>& state, const glm::dvec3& mean_position, ThreadPool& pool);
   /// Each fish's skin by the rule, and the widest; returns the mean (m).
   float set_skins(const std::vector<Kinematics>& state, ThreadPool& pool);
+  /// Each slot's bound on the skins of the fish its list may hold, those within `reach` (m,
+  /// R_max + 2 s_max) of it: the widest skin of the boxes of cells that reach spans round its own.
+  void set_nearby_skins(float reach);
   void build_block(int block, const Coefficients& c);
 
   UniformGrid grid_;
@@ -122,6 +138,8 @@ class NeighbourLists {
   glm::dvec3 built_mean_{0.0};          // m, the mean of those
   std::vector<float> skin_;             // per fish, m: its skin at the last rebuild
   std::vector<float> slot_skin_;        // the same in slot order, padded for the kernel
+  std::vector<float> nearby_skin_;      // per slot, m: the widest skin of a fish its list may hold
+  std::vector<float> box_skin_, line_skin_;  // set_nearby_skins' scratch
   float max_skin_ = 0.0f;               // m
   std::vector<glm::dvec3> vector_sums_;  // set_skins' scratch for ordered_sum
   std::vector<double> scalar_sums_;

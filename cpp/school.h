@@ -114,6 +114,8 @@ class School {
   /// it sensed the fish from a grid alone because lists would have been short-lived
   /// (neighbour_lists.h).
   std::uint64_t neighbour_list_rebuilds() const { return lists_.rebuilds(); }
+  /// Testing: the neighbour lists as the last rebuild left them (NeighbourLists::contents).
+  NeighbourLists::Contents neighbour_list_contents() const { return lists_.contents(); }
   std::uint64_t neighbour_grid_substeps() const { return lists_.scanned_substeps(); }
 
   /// The per-bone amplitude (rad) and delay (rad) of the wave at full amplitude.

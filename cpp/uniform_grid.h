@@ -36,6 +36,9 @@ class UniformGrid {
 
   /// The grid as plain data for the kernels; valid until the next build.
   GridView view() const;
+  /// The most cells a build of as many points as the largest seen may have: room a caller can
+  /// keep per cell, so that it allocates nothing on later builds either.
+  int cell_capacity() const { return cell_start_.capacity() > 0 ? int(cell_start_.capacity()) - 1 : 0; }
 
   /// Calls visit(begin, end) for runs of sorted positions that hold every point within
   /// `radius` (m) of p (and others, which the caller's distance test rejects), each point once.

@@ -653,6 +653,21 @@ void bind_school(py::module_& m) {
   cls.def_property_readonly("substeps", &School::substeps_taken, "substeps taken so far");
   cls.def_property_readonly("neighbour_list_rebuilds", &School::neighbour_list_rebuilds,
                             "how many substeps rebuilt the grid and the neighbour lists (docs/model.md)");
+  cls.def("_neighbour_lists", [](const School& s) {
+            const shoal::NeighbourLists::Contents c = s.neighbour_list_contents();
+            const py::ssize_t n = py::ssize_t(c.lists.size());
+            py::list lists;
+            for (const std::vector<int>& l : c.lists) lists.append(py::array_t<int>(py::ssize_t(l.size()), l.data()));
+            py::dict d;
+            d["lists"] = lists;
+            d["positions"] = FloatArray({n, py::ssize_t(3)}, c.positions.data());
+            d["skins"] = FloatArray(n, c.skins.data());
+            d["lengths"] = FloatArray(n, c.lengths.data());
+            d["nearby_skins"] = FloatArray(n, c.nearby_skins.data());
+            return d;
+          },
+          "Testing only: the neighbour lists of the last rebuild, by slot (lists of slots), with the positions, "
+          "skins [m], lengths [m] and scan skins [m] they were built from; empty while the grid is scanned.");
   cls.def_property_readonly("neighbour_grid_substeps", &School::neighbour_grid_substeps,
                             "how many substeps sensed the fish from a grid alone, while neighbour lists would "
                             "have lasted two substeps or fewer (docs/model.md)");
@@ -774,6 +789,8 @@ PYBIND11_MODULE(_core, m) {
       "Testing only: the kernels' sin, cos, log or atan2(y, x) on the current SIMD path, float32.");
   m.def("_set_contact_early_outs", [](bool on) { shoal::set_contact_early_outs(on); }, py::arg("enabled"),
         "Testing only: False makes the personal-space test skip its exact early-outs.");
+  m.def("_set_nearby_skin_bound", [](bool on) { shoal::set_nearby_skin_bound(on); }, py::arg("enabled"),
+        "Testing only: False makes list rebuilds scan as far as the school's widest skin round every fish.");
   const std::string simd_problem = shoal::simd_environment_problem();
   if (!simd_problem.empty() && PyErr_WarnEx(PyExc_RuntimeWarning, simd_problem.c_str(), 1) != 0) {
     throw py::error_already_set();

@@ -1,5 +1,7 @@
 """The uniform grid finds exactly the neighbours that brute force finds."""
 
+import hashlib
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -119,6 +121,87 @@ def test_lists_follow_relative_moves_not_the_school_s(motion):
         np.testing.assert_array_equal(school.sensed_neighbours, want)
     assert want.mean() > 10
     assert school.neighbour_list_rebuilds - rebuilds > 1  # the lists were rebuilt, more than the once set_state asks
+
+
+def darting_through(count, seed):
+    """A settled school whose 20 rearmost fish are sent off every fifth substep at eight times
+    cruising speed, each its own way: their skins are many times the others', at one end."""
+    school = shoal.School(shoal.SchoolParams(count=count, seed=seed))
+    school.advance(12, 24.0)
+    rear = school.positions[np.argmin(school.positions[:, 0])]
+    darting = np.argsort(np.linalg.norm(school.positions - rear, axis=1))[:20]
+    heading = np.random.default_rng(seed).normal(size=(20, 3)).astype(np.float32)
+    heading /= np.linalg.norm(heading, axis=1, keepdims=True)
+    speed = np.float32(8.0 * school.params.cruise_speed * school.params.body_length)
+
+    def kick(k):
+        if k % 5 == 0:
+            velocities = school.velocities
+            velocities[darting] = speed * heading
+            school.set_state(school.positions, velocities)
+    return school, kick
+
+
+def far_apart(count, seed):
+    """A settled school split in two a kilometre apart, on a periodic grid (grid_view.h)."""
+    school = shoal.School(shoal.SchoolParams(count=count, seed=seed))
+    school.advance(12, 24.0)
+    positions = school.positions
+    positions[count // 2:, 0] += np.float32(1000.0)
+    school.set_state(positions, school.velocities)
+    return school, lambda k: None
+
+
+def check_lists_against_brute_force(school):
+    """The Verlet lists of the school's last rebuild hold exactly the fish j within R_i + s_i +
+    s_j of each fish i at the rebuild (the kernel's float32 test), and each scan's skin bound
+    covers every such s_j. Returns the scans' skins over the school's widest, fish by fish."""
+    c = school._neighbour_lists()
+    x, skins, lengths = c["positions"], c["skins"], c["lengths"]
+    reach_own = np.float32(school.params.perception_radius) * lengths + skins
+    for i in range(len(x)):
+        d = x - x[i]
+        d2 = (d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]) + d[:, 2] * d[:, 2]
+        reach = reach_own[i] + skins
+        within = np.flatnonzero((d2 != 0) & (d2 <= reach * reach))
+        np.testing.assert_array_equal(np.sort(c["lists"][i]), within, err_msg=f"slot {i}")
+        assert np.all(skins[within] <= c["nearby_skins"][i])
+    return c["nearby_skins"] / skins.max()
+
+
+@pytest.mark.parametrize("scene", [darting_through, far_apart])
+def test_the_nearby_skin_bound_changes_no_list(scene):
+    # A list rebuild scans round each fish only as far as the widest skin among the cells near
+    # it, not the school's widest, which a few fast fish set (neighbour_lists.cpp,
+    # set_nearby_skins); the lists must be the same entry for entry, so the schools the same to
+    # the bit, and each fish must sense exactly what brute force finds.
+    digests = []
+    for bound in (True, False):
+        core._set_nearby_skin_bound(bound)
+        try:
+            school, kick = scene(3000, 11)
+            h = hashlib.sha256()
+            rebuilds = school.neighbour_list_rebuilds
+            least = 1.0
+            for k in range(40):
+                kick(k)
+                start = school.positions
+                school.step(0.01)
+                h.update(school.positions.tobytes())
+                h.update(school.velocities.tobytes())
+                if bound and k % 4 == 3:  # (the other run is checked by its bits)
+                    want = sensed_by_brute_force(start, school.body_lengths, school.params.perception_radius)
+                    np.testing.assert_array_equal(school.sensed_neighbours, want)
+                if bound and k % 15 == 14 and school._neighbour_lists()["lists"]:  # (not while the grid is scanned)
+                    least = min(least, check_lists_against_brute_force(school).min())
+            assert school.neighbour_list_rebuilds - rebuilds > 2
+            digests.append(h.hexdigest())
+            if bound:  # the bound is well below the school's widest skin for some fish
+                assert least < 0.75
+        finally:
+            core._set_nearby_skin_bound(True)
+    assert want.mean() > 10
+    assert digests[0] == digests[1]
 
 
 def scattered_by_a_predator(threads=0):
