@@ -88,19 +88,16 @@ struct Contacts {
   alignas(32) float gap[kGFields][kRow];
 };
 
-// Stage C's sums of a call's fish, fish by fish as 8-float records (kPushFloats): a pair's six
-// terms are added to its fish's record as one pack, not one by one into the six rows of the
-// output. (Per pair that was six loads, adds and stores, 22 % of stage C's instructions.) Each
-// field is still summed pair by pair in list order, the same bits; the records go into the
-// output at the end of the call.
+// A call's fish's sums, fish by fish as 8-float records (kPushFloats), written into the
+// output's rows at the end of the call eight fish at a time (write_records).
+// - Stage C's pushes (kPushX ..., kMoveX ...): a pair's six terms are added to its fish's record
+//   as one pack, not one by one into the six rows of the output. (Per pair that was six loads,
+//   adds and stores, 22 % of stage C's instructions.) Each field is still summed pair by pair in
+//   list order, the same bits.
+// - Stage B's lane sums (the visible neighbours' heading sum, x, y, z, then their spring sum): a
+//   fish's lanes summed all at once (lane_sums).
 enum { kPushX, kPushY, kPushZ, kMoveX, kMoveY, kMoveZ, kPushFloats = 8 };
-struct PushSums {
-  alignas(32) float fish[kSenseStride][kPushFloats];
-};
-// Stage B's sums of a call's fish, likewise as 8-float records (the visible neighbours'
-// heading sum, x, y, z, then their spring sum): a fish's lanes summed all at once (lane_sums),
-// then into the output eight fish at a time, as the pushes are.
-struct LaneTotals {
+struct FishRecords {
   alignas(32) float fish[kSenseStride][kPushFloats];
 };
 // Eight records in a row, as gather_records and scatter_records take them: their byte offsets.
@@ -112,8 +109,8 @@ constexpr int kEightPushes[kLanes] = {0 * kPushBytes, 1 * kPushBytes, 2 * kPushB
 struct Scratch {
   alignas(32) int j[kBatch + kLanes];  // sensed neighbours' record offsets (kRecordShift)
   Contacts contacts;
-  PushSums pushes;
-  LaneTotals totals;
+  FishRecords pushes;  // stage C's
+  FishRecords totals;  // stage B's lane sums
 };
 
 // Closest approach between the two fish's straight body axes, each from the snout (kSnoutOffset
@@ -213,7 +210,7 @@ inline F8 body_reach(F8 ax, F8 ay, F8 az, F8 hx, F8 hy, F8 hz, float w, float h)
 
 // Stage C over the candidates gathered: closest points, then the pushes, eight at a time, each
 // added to its fish's sums in list order. Empties the buffer.
-inline void contacts(Contacts& k, const NeighbourData& data, PushSums& sums) {
+inline void contacts(Contacts& k, const NeighbourData& data, FishRecords& sums) {
   const int n = k.n;
   if (n == 0) return;
   const int padded = (n + kLanes - 1) / kLanes * kLanes;
