@@ -101,9 +101,10 @@ struct FishRecords {
   alignas(32) float fish[kSenseStride][kPushFloats];
 };
 // Eight records in a row, as gather_records and scatter_records take them: their byte offsets.
-constexpr int kPushBytes = kPushFloats * int(sizeof(float));
-constexpr int kEightPushes[kLanes] = {0 * kPushBytes, 1 * kPushBytes, 2 * kPushBytes, 3 * kPushBytes,
-                                      4 * kPushBytes, 5 * kPushBytes, 6 * kPushBytes, 7 * kPushBytes};
+constexpr int kFishRecordBytes = kPushFloats * int(sizeof(float));
+constexpr int kEightFishRecords[kLanes] = {0 * kFishRecordBytes, 1 * kFishRecordBytes, 2 * kFishRecordBytes,
+                                           3 * kFishRecordBytes, 4 * kFishRecordBytes, 5 * kFishRecordBytes,
+                                           6 * kFishRecordBytes, 7 * kFishRecordBytes};
 
 // The list of sensed neighbours (stage A -> B), with room for a whole batch plus one pack.
 struct Scratch {
@@ -308,7 +309,7 @@ inline void contacts(Contacts& k, const NeighbourData& data, FishRecords& sums) 
     terms[kMoveY] = -ay * shortfall;
     terms[kMoveZ] = -az * shortfall;
     terms[6] = terms[7] = zero;
-    scatter_records(reinterpret_cast<char*>(&add[0][0]), kEightPushes, terms);
+    scatter_records(reinterpret_cast<char*>(&add[0][0]), kEightFishRecords, terms);
     const int lanes = n - q < kLanes ? n - q : kLanes;
     for (int l = 0; l < lanes; ++l) {
       float* const fish = sums.fish[k.owner[q + l]];
@@ -324,7 +325,7 @@ inline void write_records(const float (*records)[kPushFloats], int count, const 
   int w = 0;
   for (; w + kLanes <= count; w += kLanes) {
     F8 field[kPushFloats];
-    gather_records(reinterpret_cast<const char*>(records[w]), kEightPushes, field);
+    gather_records(reinterpret_cast<const char*>(records[w]), kEightFishRecords, field);
     for (int a = 0; a < 6; ++a) store(&sum_at(out, row[a], w), field[a]);
   }
   for (; w < count; ++w) {
