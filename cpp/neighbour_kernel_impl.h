@@ -549,8 +549,8 @@ inline void sense_from_list(const NeighbourData& data, const Self& f, Scratch& b
 
 // The slots j within radius + skin[j] (m) of slot `slot`'s position (all but those at distance
 // zero), in the grid's row order, into out[0, capacity) as record offsets (j << kRecordShift);
-// returns how many there are. The grid is scanned to radius + max_skin (max_skin >= every
-// skin[j]; skin readable kSnapshotPadding past the last slot). All were written if that count
+// returns how many there are. The grid is scanned to radius + max_skin (max_skin >= skin[j] of
+// every such j; skin readable kSnapshotPadding past the last slot). All were written if that count
 // plus kLanes is at most `capacity`; if not, the caller makes room and asks again.
 int list_neighbours_impl(const NeighbourData& data, int slot, float radius, const float* skin, float max_skin,
                          int* out, int capacity) {

@@ -26,8 +26,8 @@ struct Kernels {
   /// The slots j within radius + skin[j] (m) of `slot` (excluding any at distance zero) through the
   /// grid, into out[0, capacity) as record offsets (j << kRecordShift, neighbour_kernel.h); returns
   /// how many there are: all were written if that plus kLanes is at most `capacity`. max_skin (m)
-  /// is at least every skin[j]; skin is in slot order and readable kSnapshotPadding past the last
-  /// slot.
+  /// is at least skin[j] of every such j (the widest skin near the slot, neighbour_lists.cpp); skin
+  /// is in slot order and readable kSnapshotPadding past the last slot.
   int (*list_neighbours)(const NeighbourData& data, int slot, float radius, const float* skin, float max_skin,
                          int* out, int capacity);
   /// Bone angles (rad) of `count` fish: out[10 i + k] = scale[i] sin(phase[i] - delay[k])
