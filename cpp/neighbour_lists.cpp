@@ -54,7 +54,6 @@ void widen_along(int axis, int k, const int dims[3], bool periodic, std::vector<
   }
 }
 
-
 }  // namespace
 
 void set_nearby_skin_bound(bool enabled) { nearby_skin_bound.store(enabled); }

@@ -155,8 +155,11 @@ def far_apart(count, seed):
 def check_lists_against_brute_force(school):
     """The Verlet lists of the school's last rebuild hold exactly the fish j within R_i + s_i +
     s_j of each fish i at the rebuild (the kernel's float32 test), and each scan's skin bound
-    covers every such s_j. Returns the scans' skins over the school's widest, fish by fish."""
+    covers every such s_j. Returns the scans' skins over the school's widest, fish by fish, or
+    None while the grid is scanned (no lists)."""
     c = school._neighbour_lists()
+    if not c["lists"]:
+        return None
     x, skins, lengths = c["positions"], c["skins"], c["lengths"]
     reach_own = np.float32(school.params.perception_radius) * lengths + skins
     for i in range(len(x)):
@@ -192,8 +195,9 @@ def test_the_nearby_skin_bound_changes_no_list(scene):
                 if bound and k % 4 == 3:  # (the other run is checked by its bits)
                     want = sensed_by_brute_force(start, school.body_lengths, school.params.perception_radius)
                     np.testing.assert_array_equal(school.sensed_neighbours, want)
-                if bound and k % 15 == 14 and school._neighbour_lists()["lists"]:  # (not while the grid is scanned)
-                    least = min(least, check_lists_against_brute_force(school).min())
+                if bound and k % 15 == 14:
+                    share = check_lists_against_brute_force(school)
+                    least = least if share is None else min(least, share.min())
             assert school.neighbour_list_rebuilds - rebuilds > 2
             digests.append(h.hexdigest())
             if bound:  # the bound is well below the school's widest skin for some fish
