@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """shoal's benchmarks in one run (`make bench`): the core, Blender's own Boids, the bake.
 
-    python3 bench/run.py [--quick] [--skip-blender] [--skip-bake] [--json out/bench.json]
+    python3 bench/run.py [--quick] [--skip-blender] [--skip-bake] [--skip-plain] [--json out/bench.json]
                          [--counts 1000,10000,20000,100000] [--boids-counts 1000,10000,20000]
                          [--steps 20] [--warmup 1.0] [--threads N] [--predator-fish 10000]
                          [--compare OLD.json]
@@ -18,6 +18,11 @@ Measures, one after the other on the same machine, and prints side by side:
    Then a scatter: a predator 0.3 m across sent through a warmed-up school of --predator-fish
    at 6 m/s from 3 m behind its centre, the 1.5 s after it appears timed (fresh school each
    block), with the substeps the fish were sensed from the grid alone and the list rebuilds.
+   Beside it the plain Boids kernel (bench/plain_boids.cpp, compiled here with the system C++
+   compiler): the issue's "tuned C++ neighbour kernel" recipe (a grid rebuilt each step by
+   counting sort, SIMD pair loop, both cores) doing alignment and a spring a pair and nothing
+   else, run just before and just after the core at the same counts and threads; the ratio
+   core / plain says what shoal's realism costs on this machine.
 2. Blender's built-in Boids (bench/blender_boids.py) in Debian's Blender 3.4.1 at the same
    counts and with --steps frames, the median of a few runs; the ratio core / Boids.
 3. The add-on's bake in the same Blender (bench/bake_speed.py): keys per second against the
@@ -71,6 +76,8 @@ def parse_args(argv=None):
     p.add_argument("--skip-blender", action="store_true",
                    help="core only: no Boids, no bake, no Blender set-up")
     p.add_argument("--skip-bake", action="store_true", help="no bake benchmark")
+    p.add_argument("--skip-plain", action="store_true",
+                   help="no plain Boids kernel (bench/plain_boids.cpp) beside the core")
     p.add_argument("--counts", type=int_list, default=None,
                    help="core fish counts (default 1000,10000,20000,100000; quick 1000,10000,20000)")
     p.add_argument("--boids-counts", type=int_list, default=None,
@@ -415,6 +422,63 @@ def core_bench(args, allow_switch=True):
     return results, "SHOAL_SIMD subprocess", paths
 
 
+# The plain Boids kernel (bench/plain_boids.cpp): the issue's "tuned C++ neighbour kernel",
+# compiled here and timed beside the core, so its figure is this machine's, not a quote.
+PLAIN_SOURCE = os.path.join(HERE, "plain_boids.cpp")
+# Simulated time each count's blocks cover at most (s): the plain school holds its density for 20 s.
+PLAIN_MAX_STEPS = 400
+
+
+def build_plain(out_dir):
+    """The plain kernel's executable, compiled again when its source is newer; None (logged) when
+    this machine cannot build or run it."""
+    if not {"avx2", "fma"} <= set(cpu_flags()):
+        log("plain kernel: this CPU has no AVX2/FMA; skipped")
+        return None
+    exe = os.path.join(out_dir, "plain_boids")
+    if os.path.exists(exe) and os.path.getmtime(exe) >= os.path.getmtime(PLAIN_SOURCE):
+        return exe
+    cmd = [os.environ.get("CXX", "c++"), "-O3", "-std=c++17", "-mavx2", "-mfma", "-fopenmp",
+           PLAIN_SOURCE, "-o", exe]
+    try:
+        r = subprocess.run(cmd, capture_output=True, text=True)
+    except OSError as e:
+        log("plain kernel: cannot run the compiler (%s); skipped" % e)
+        return None
+    if r.returncode:
+        log("plain kernel: %s failed; skipped:\n%s" % (" ".join(cmd), r.stderr[-2000:]))
+        return None
+    return exe
+
+
+def plain_blocks(exe, counts, steps, threads):
+    """One run of the plain kernel per count: {fish: its JSON line}, or None if one failed."""
+    out = {}
+    for n in counts:
+        block_steps = min(PLAIN_MAX_STEPS, max(steps, 2000000 // n))  # about 2 M fish-steps a block
+        r = subprocess.run([exe, str(n), str(block_steps), str(threads)], capture_output=True, text=True,
+                           timeout=900)
+        if r.returncode:
+            log("plain kernel at %d fish failed (status %d): %s" % (n, r.returncode, r.stderr.strip()[-500:]))
+            return None
+        out[n] = json.loads(r.stdout)
+    return out
+
+
+def plain_summary(before, after):
+    """Per count: the blocks of the runs before and after the core's, pooled, and their median."""
+    res = []
+    for n in before:
+        a, b = before[n], after[n]
+        seconds = a["block_seconds"] + b["block_seconds"]
+        med = statistics.median(seconds)
+        res.append({"fish": n, "threads": a["threads"], "steps_per_block": a["steps"], "blocks": len(seconds),
+                    "neighbours": round((a["neighbours"] + b["neighbours"]) / 2, 2),
+                    "fish_steps_per_s": round(n * a["steps"] / med, 1),
+                    "spread": round((max(seconds) - min(seconds)) / (2 * med), 3)})  # as spread()
+    return res
+
+
 # ---------------------------------------------------------------------------------------------
 # 2. and 3. in Blender
 
@@ -616,6 +680,23 @@ def report(res):
             lines.append(row)
         lines.append("")
 
+    plain = res.get("plain")
+    if plain and core:
+        lines.append("Against the plain Boids kernel (bench/plain_boids.cpp: the issue's grid, SIMD and threads; "
+                     "alignment and a spring a pair, nothing else), %d threads, median of %d blocks run before and "
+                     "after the core's" % (plain[0]["threads"], plain[0]["blocks"]))
+        lines.append("  %9s %6s %14s %6s  %14s %6s %12s" % ("fish", "nbrs", "plain", "+-", "core", "nbrs",
+                                                             "core/plain"))
+        for q in plain:
+            c = next((c for c in core if c["fish"] == q["fish"]), None)
+            rate = c["paths"][paths[0]]["fish_steps_per_s"] if c else None
+            q["core_over_plain"] = round(rate / q["fish_steps_per_s"], 3) if rate else None
+            lines.append("  %9s %6.1f %14s %5.0f%%  %14s %6.1f %12s" % (
+                "{:,}".format(q["fish"]), q["neighbours"], si(q["fish_steps_per_s"]), 100 * q["spread"],
+                si(rate), c["neighbours"] if c else float("nan"),
+                ("%.2fx" % q["core_over_plain"]) if rate else "-"))
+        lines.append("")
+
     scatter = res.get("predator")
     if scatter:
         lines.append("A predator through the school (%.1f m across, %g m/s from %g m behind its centre): the "
@@ -703,6 +784,8 @@ def figures(res):
         for p in paths:
             if p in c["paths"]:
                 f["core %s %d fish-steps/s" % (p, c["fish"])] = c["paths"][p]["fish_steps_per_s"]
+    for q in res.get("plain") or []:
+        f["plain kernel %d fish-steps/s" % q["fish"]] = q["fish_steps_per_s"]
     if res.get("predator"):
         f["predator scatter %d fish-steps/s" % res["predator"]["fish"]] = res["predator"]["fish_steps_per_s"]
     for b in res.get("boids") or []:
@@ -763,8 +846,16 @@ def main(argv=None):
     res["machine"]["cpu_speeds"] = cpu_speeds()
     # Core first, Blender after: nothing else of ours runs while the core is timed.
     others = res["machine"]["others_cpu_share"] = {}
+    plain_exe = None if args.skip_plain else build_plain(out_dir)
     meter = CpuMeter()
+    # The plain kernel just before and just after the core, so that both see the same machine.
+    plain_before = plain_exe and plain_blocks(plain_exe, args.counts, args.steps, args.threads)
     res["core"], res["core_switch"], res["core_paths"] = core_bench(args)
+    plain_after = plain_before and plain_blocks(plain_exe, args.counts, args.steps, args.threads)
+    if plain_after:
+        res["plain"] = plain_summary(plain_before, plain_after)
+    elif plain_exe:
+        status = 1
     if args.predator_fish > 0:
         log("core: %d fish and a predator through them" % args.predator_fish)
         res["predator"] = predator_bench(args)
