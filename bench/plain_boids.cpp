@@ -61,7 +61,7 @@ float hsum(__m256 v) {
 struct School {
   int n;
   Fish now, next;
-  std::vector<int> cell_of, start, order, counts;  // counts: per thread and cell
+  std::vector<int> cell_of, start, counts;  // counts: per thread and cell
   int dims[3];
   float lo[3];
   long long sensed = 0;
@@ -70,7 +70,6 @@ struct School {
     now.resize(n);
     next.resize(n);
     cell_of.resize(n);
-    order.resize(n);
     // A polarised school filling a sphere at the density above.
     const float r = std::cbrt(n / kDensity / 4.18879f);
     std::mt19937 rng(1);
@@ -88,15 +87,13 @@ struct School {
   // Counting sort into cells of side kRadius, over the threads: each counts its share of the
   // fish per cell, the prefix sums run over (cell, thread), each scatters its share.
   void sort(int threads) {
-    float hi[3];
-    for (int a = 0; a < 3; ++a) lo[a] = 1e30f, hi[a] = -1e30f;
     const float* p[3] = {now.x.data(), now.y.data(), now.z.data()};
     for (int a = 0; a < 3; ++a) {
       float l = 1e30f, h = -1e30f;
 #pragma omp parallel for reduction(min : l) reduction(max : h) num_threads(threads)
       for (int i = 0; i < n; ++i) l = std::min(l, p[a][i]), h = std::max(h, p[a][i]);
-      lo[a] = l, hi[a] = h;
-      dims[a] = int((hi[a] - lo[a]) / kRadius) + 1;
+      lo[a] = l;
+      dims[a] = int((h - l) / kRadius) + 1;
     }
     const int cells = dims[0] * dims[1] * dims[2];
     counts.assign(std::size_t(cells) * threads, 0);

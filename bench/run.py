@@ -425,7 +425,8 @@ def core_bench(args, allow_switch=True):
 # The plain Boids kernel (bench/plain_boids.cpp): the "tuned C++ neighbour kernel",
 # compiled here and timed beside the core, so its figure is this machine's, not a quote.
 PLAIN_SOURCE = os.path.join(HERE, "plain_boids.cpp")
-# Simulated time each count's blocks cover at most (s): the plain school holds its density for 20 s.
+# Steps a block at most: five blocks of 400 substeps are the 20 s the plain school is known to
+# hold its density for.
 PLAIN_MAX_STEPS = 400
 
 
