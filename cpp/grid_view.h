@@ -75,20 +75,16 @@ static inline void grid_axis_span(const GridView& g, int axis, float lo, float h
   *out_count = last >= first ? last - first + 1 : 0;
 }
 
-/// The half-side of the cube grid_for_each_run scans for `radius` (m): widened by a relative
-/// 1e-5 so that a point that passes a float distance test against `radius` is never in a cell
-/// outside it.
-static inline float grid_scan_reach(float radius) { return radius + radius * 1e-5f; }
-
 /// Calls visit(begin, end) for runs of sorted positions [begin, end) that together hold every
-/// point of every cell meeting the box [lo, hi] (m), each point once: rows along x, z outermost,
-/// in a fixed order: the rows in turn from the lowest, each from its lowest cell (on a periodic
-/// grid from the cell lo falls in, round the wrap).
+/// point of every cell meeting the cube of half-side `radius` (m) about p, each point once:
+/// rows along x, z outermost, in a fixed order. The cube is widened by a relative 1e-5 so that
+/// a point that passes a float distance test against `radius` is never in a cell outside it.
 template <class Visit>
-static inline void grid_for_each_run_in_box(const GridView& g, const float lo[3], const float hi[3], Visit&& visit) {
+static inline void grid_for_each_run(const GridView& g, const float p[3], float radius, Visit&& visit) {
+  const float reach = radius + radius * 1e-5f;
   int first[3], count[3];
   for (int a = 0; a < 3; ++a) {
-    grid_axis_span(g, a, lo[a], hi[a], &first[a], &count[a]);
+    grid_axis_span(g, a, p[a] - reach, p[a] + reach, &first[a], &count[a]);
     if (count[a] == 0) return;
   }
   const int nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
@@ -114,16 +110,6 @@ static inline void grid_for_each_run_in_box(const GridView& g, const float lo[3]
       }
     }
   }
-}
-
-/// grid_for_each_run_in_box for the cube of half-side grid_scan_reach(radius) about p: every
-/// point within `radius` of p by a float distance test is in one of its runs.
-template <class Visit>
-static inline void grid_for_each_run(const GridView& g, const float p[3], float radius, Visit&& visit) {
-  const float reach = grid_scan_reach(radius);
-  const float lo[3] = {p[0] - reach, p[1] - reach, p[2] - reach};
-  const float hi[3] = {p[0] + reach, p[1] + reach, p[2] + reach};
-  grid_for_each_run_in_box(g, lo, hi, visit);
 }
 
 }  // namespace shoal

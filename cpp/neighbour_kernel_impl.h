@@ -18,10 +18,8 @@
 // order the fish are stored in, never on the threads.
 #pragma once
 
-#include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 
 #include "grid_view.h"
 #include "neighbour_kernel.h"
@@ -551,11 +549,11 @@ inline void sense_from_list(const NeighbourData& data, const Self& f, Scratch& b
 
 // The slots j within radius + skin[j] (m) of slot `slot`'s position (all but those at distance
 // zero), in the grid's row order, into out[0, capacity) as record offsets (j << kRecordShift);
-// returns how many there are. The grid is scanned to `scan` (m, at least radius + skin[j] of every
-// such j; skin readable kSnapshotPadding past the last slot). All were written if that count plus
-// kLanes is at most `capacity`.
-inline int list_one(const NeighbourData& data, int slot, float radius, float scan, const float* skin, int* out,
-                    int capacity) {
+// returns how many there are. The grid is scanned to radius + max_skin (max_skin >= skin[j] of
+// every such j; skin readable kSnapshotPadding past the last slot). All were written if that count
+// plus kLanes is at most `capacity`; if not, the caller makes room and asks again.
+int list_neighbours_impl(const NeighbourData& data, int slot, float radius, const float* skin, float max_skin,
+                         int* out, int capacity) {
   const float p[3] = {data.x[slot], data.y[slot], data.z[slot]};
   const F8 px = splat(p[0]), py = splat(p[1]), pz = splat(p[2]);
   const F8 own = splat(radius);
@@ -569,102 +567,12 @@ inline int list_one(const NeighbourData& data, int slot, float radius, float sca
     n += __builtin_popcount(mask);
   };
   // Each run in whole packs, then the last one masked to the run's end.
-  grid_for_each_run(data.grid, p, scan, [&](int begin, int end) {
+  grid_for_each_run(data.grid, p, radius + max_skin, [&](int begin, int end) {
     int j0 = begin;
     for (; j0 + kLanes <= end; j0 += kLanes) take(j0, within(j0));
     if (j0 < end) take(j0, within(j0) & first_lanes(end - j0));
   });
   return n;
-}
-
-// Candidates a cluster's scan holds before they are sorted into its lanes' lists.
-constexpr int kClusterCandidates = 512;
-
-// The lists of the `lanes` (1 - 8) consecutive slots from s0 at once: lane l's of the slots j
-// within radius[l] + skin[j] (m) of slot s0 + l (all but those at distance zero), in the grid's
-// row order, into out[l capacity, (l + 1) capacity) as record offsets, count[l] of them; all were
-// written if each count plus kLanes is at most `capacity`. The grid is scanned to scan[l] (m) round
-// each (radius[l] + the widest skin[j] it may meet).
-//
-// The lanes are one cluster (as GROMACS pairs clusters of particles): consecutive slots lie in
-// the same or neighbouring cells, so their scans cover nearly the same runs, and one scan over
-// the union of their cubes tests each fish j there against all eight at once, a pack of eight
-// pairs for each j, where eight scans of their own took about eight packs of pairs for each.
-// The pairs that pass are kept as a lane mask a candidate, and each lane's list left-packed from
-// those masks in the candidates' order. Each lane's list is its own scan's, entry for entry and
-// in order: the union's rows come in the same order as each lane's own (rows from the lowest,
-// each run from its lowest cell), and a fish in a cell outside a lane's own cube is beyond its
-// reach by the float test (grid_for_each_run). A periodic grid's rows start where the cube's
-// lowest corner falls, round the wrap, which need not be so for the union: there each lane scans
-// on its own.
-void list_neighbours_impl(const NeighbourData& data, int s0, int lanes, const float* radius, const float* scan,
-                          const float* skin, int* out, int capacity, int* count) {
-  if (data.grid.periodic) {
-    for (int l = 0; l < lanes; ++l)
-      count[l] = list_one(data, s0 + l, radius[l], scan[l], skin, out + l * capacity, capacity);
-    return;
-  }
-  const float* const xs = data.x;
-  const float* const ys = data.y;
-  const float* const zs = data.z;
-  float lo[3], hi[3];
-  for (int a = 0; a < 3; ++a) {
-    const float* const v = a == 0 ? xs : a == 1 ? ys : zs;
-    lo[a] = hi[a] = v[s0];
-    for (int l = 0; l < lanes; ++l) {
-      const float reach = grid_scan_reach(scan[l]);
-      lo[a] = std::min(lo[a], v[s0 + l] - reach);
-      hi[a] = std::max(hi[a], v[s0 + l] + reach);
-    }
-  }
-  // (Lanes past `lanes` read the next slots, or the snapshot's padding: masked.)
-  const F8 px = load(xs + s0), py = load(ys + s0), pz = load(zs + s0);
-  const F8 own = load(radius);
-  const int live = first_lanes(lanes);
-  alignas(32) int candidate[kClusterCandidates + kLanes];
-  alignas(8) unsigned char mask[kClusterCandidates + kLanes];
-  int c = 0;
-  for (int l = 0; l < kLanes; ++l) count[l] = 0;
-  // Each lane's list from the candidates' masks, eight candidates at a time: the masks' bit l of
-  // eight bytes gathered into one byte by a multiply (byte k's bit to bit 56 + k).
-  const auto sort_into_lists = [&] {
-    for (int k = c; k < c + kLanes; ++k) mask[k] = 0;
-    for (int l = 0; l < lanes; ++l) {
-      int* const list = out + l * capacity;
-      int n = count[l];
-      for (int k = 0; k < c; k += kLanes) {
-        std::uint64_t eight;
-        std::memcpy(&eight, mask + k, sizeof eight);
-        const int m = int((((eight >> l) & 0x0101010101010101ull) * 0x0102040810204080ull) >> 56);
-        if (n + kLanes <= capacity) pack_store_ints(list + n, candidate + k, pack_permutation(m));
-        n += __builtin_popcount(unsigned(m));
-      }
-      count[l] = n;
-    }
-    c = 0;
-  };
-  grid_for_each_run_in_box(data.grid, lo, hi, [&](int begin, int end) {
-    // In pieces that fit in the candidates whatever passes; the loop's state in locals (the mask
-    // bytes' stores could alias anything else).
-    for (int j = begin; j < end;) {
-      const int stop = std::min(end, j + (kClusterCandidates - c));
-      const float *const x = xs, *const y = ys, *const z = zs, *const sk = skin;
-      int* const cand = candidate;
-      unsigned char* const bytes = mask;
-      int k = c;
-      for (; j < stop; ++j) {
-        // r and d^2 as list_one finds them: x_j - x_i, the same operations, the same bits.
-        const F8 reach = own + splat(sk[j]);
-        const int m = within_range(splat(x[j]) - px, splat(y[j]) - py, splat(z[j]) - pz, reach * reach) & live;
-        cand[k] = j << kRecordShift;
-        bytes[k] = static_cast<unsigned char>(m);
-        k += m != 0;
-      }
-      c = k;
-      if (c == kClusterCandidates) sort_into_lists();
-    }
-  });
-  sort_into_lists();
 }
 
 // The sums for the fish in sorted slots [begin, end): each senses from its own slot.

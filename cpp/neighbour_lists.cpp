@@ -6,7 +6,6 @@
 #include <atomic>
 #include <cmath>
 #include <cstddef>
-#include <utility>
 
 #include "simd_path.h"
 
@@ -23,10 +22,6 @@ constexpr int kInitialEntriesPerSlot = 48;
 // whole one: at 10,000 fish a rebuild takes 16 - 20 % fewer instructions than with cubes
 // (bench/instructions.py), and an eighth of a cell would save 3 % more.
 constexpr int kGridXDivisions = 4;
-// Slots whose lists one call of the kernel builds (a cluster, list_neighbours), and room for
-// each of their lists to start with (it grows as needed and keeps its storage).
-constexpr int kClusterLanes = 8;
-constexpr int kInitialClusterEntries = 128;
 
 std::atomic<bool> nearby_skin_bound{true};
 
@@ -231,7 +226,6 @@ void NeighbourLists::rebuild(const std::vector<Kinematics>& state, const std::ve
   set_nearby_skins(c.perception_radius * max_length + 2.0f * max_skin_);
   const int blocks = (n + kListBlock - 1) / kListBlock;
   blocks_.resize(blocks);
-  clusters_.resize(blocks);
   block_data_.resize(blocks);
   begin_.resize(n);
   size_.resize(n);
@@ -298,59 +292,27 @@ void NeighbourLists::set_nearby_skins(float reach) {
   for_each_box_run([&](int box, int begin, int end) { std::fill(&nearby_skin_[0] + begin, &nearby_skin_[0] + end, box_skin_[box]); });
 }
 
-// The block's lists, up to eight slots of one row of cells at a time (a cluster:
-// kernels().list_neighbours, neighbour_kernel_impl.h), each cluster's lists built in the block's
-// clusters_ scratch and then put end to end in its entries. One thread pinned, 10,000 fish, in
-// turns against the lists built a slot at a time: 0.979x the step time (the median of 10 paired
-// runs; the least 0.980x); the rebuild 278 -> 260 instructions a fish-step, its mispredicted
-// branches 1.31 -> 0.43 (bench/instructions.py; 2026-12-25).
 void NeighbourLists::build_block(int block, const Coefficients& c) {
   const int n = int(begin_.size());
   const NeighbourData data = neighbour_data(snapshot_, grid_, c);
   std::vector<int>& entries = blocks_[block];
-  std::vector<int>& cluster = clusters_[block];
   if (entries.empty()) entries.resize(std::size_t(kListBlock) * kInitialEntriesPerSlot);
-  if (cluster.empty()) cluster.resize(std::size_t(kClusterLanes) * kInitialClusterEntries);
   int used = 0;
   const int end = std::min(n, (block + 1) * kListBlock);
-  const GridView g = grid_.view();
-  // A cluster's slots lie in one row of cells along x: one that ran on into the next row would
-  // scan the union of cubes a row apart, the whole school's width.
-  const auto row_of = [&](int s) {
-    return std::make_pair(grid_cell_coordinate(snapshot_.y[s], g.origin[1], g.inverse_cell_size[1]),
-                          grid_cell_coordinate(snapshot_.z[s], g.origin[2], g.inverse_cell_size[2]));
-  };
-  for (int s0 = block * kListBlock, lanes = 0; s0 < end; s0 += lanes) {
-    const auto row = row_of(s0);
-    lanes = 1;
-    while (lanes < kClusterLanes && s0 + lanes < end && row_of(s0 + lanes) == row) ++lanes;
-    // R_i + s_i and the scan's reach R_i + s_i + the widest skin near it (m), each lane's.
-    alignas(32) float radius[kClusterLanes] = {}, scan[kClusterLanes] = {};
-    for (int l = 0; l < lanes; ++l) {
-      const int s = s0 + l;
-      radius[l] = c.perception_radius * snapshot_.record[std::size_t(kRecordFloats) * s + kRecordLength] + slot_skin_[s];
-      scan[l] = radius[l] + nearby_skin_[s];
-    }
-    int count[kClusterLanes];
-    for (;;) {
-      const int capacity = int(cluster.size()) / kClusterLanes;
-      kernels().list_neighbours(data, s0, lanes, radius, scan, slot_skin_.data(), cluster.data(), capacity, count);
-      int most = 0;
-      for (int l = 0; l < lanes; ++l) most = std::max(most, count[l]);
-      if (most + kListPadding <= capacity) break;
-      cluster.resize(std::size_t(kClusterLanes) * std::max(2 * capacity, most + 2 * kListPadding));
-    }
+  for (int s = block * kListBlock; s < end; ++s) {
+    const float radius =
+        c.perception_radius * snapshot_.record[std::size_t(kRecordFloats) * s + kRecordLength] + slot_skin_[s];
     int found = 0;
-    for (int l = 0; l < lanes; ++l) found += count[l];
-    if (std::size_t(used + found + kListPadding) > entries.size())
+    for (;;) {
+      const int capacity = int(entries.size()) - used - kListPadding;
+      found = kernels().list_neighbours(data, s, radius, slot_skin_.data(), nearby_skin_[s], entries.data() + used,
+                                        capacity);
+      if (found + kListPadding <= capacity) break;
       entries.resize(std::max(2 * entries.size(), std::size_t(used) + found + 3 * kListPadding));
-    const int capacity = int(cluster.size()) / kClusterLanes;
-    for (int l = 0; l < lanes; ++l) {
-      std::copy_n(cluster.begin() + std::size_t(l) * capacity, count[l], entries.begin() + used);
-      begin_[s0 + l] = used;
-      size_[s0 + l] = count[l];
-      used += count[l];
     }
+    begin_[s] = used;
+    size_[s] = found;
+    used += found;
   }
   std::fill(entries.begin() + used, entries.begin() + used + kListPadding, 0);
   block_data_[block] = entries.data();

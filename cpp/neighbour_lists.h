@@ -132,7 +132,6 @@ class NeighbourLists {
   UniformGrid grid_;
   Snapshot snapshot_;
   std::vector<std::vector<int>> blocks_;  // per kListBlock slots: their lists, end to end, padded
-  std::vector<std::vector<int>> clusters_;  // per block: build_block's scratch for eight lists
   std::vector<const int*> block_data_;
   std::vector<int> begin_, size_;        // per slot
   std::vector<glm::vec3> built_at_;     // per fish, m: its position at the last rebuild

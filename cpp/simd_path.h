@@ -23,15 +23,13 @@ struct Kernels {
   /// The sums of the fish in sorted slots [begin, end), at most kSenseStride of them, into out
   /// (neighbour_kernel.h, SenseField: field f of fish begin + k at out[f * kSenseStride + k]).
   void (*sense_neighbours)(const NeighbourData& data, int begin, int end, float* out);
-  /// The lists of the `lanes` (1 - 8) consecutive slots from s0 through the grid: for lane l the
-  /// slots j within radius[l] + skin[j] (m) of slot s0 + l (excluding any at distance zero), in the
-  /// grid's row order, into out[l capacity, (l + 1) capacity) as record offsets (j << kRecordShift,
-  /// neighbour_kernel.h), count[l] of them: all were written if each count plus 8 is at most
-  /// `capacity`. scan[l] (m) is at least radius[l] + skin[j] of every such j (with the widest skin
-  /// near the slot, neighbour_lists.cpp); radius and scan hold 8 floats; skin is in slot order and
-  /// readable kSnapshotPadding past the last slot.
-  void (*list_neighbours)(const NeighbourData& data, int s0, int lanes, const float* radius, const float* scan,
-                          const float* skin, int* out, int capacity, int* count);
+  /// The slots j within radius + skin[j] (m) of `slot` (excluding any at distance zero) through the
+  /// grid, into out[0, capacity) as record offsets (j << kRecordShift, neighbour_kernel.h); returns
+  /// how many there are: all were written if that plus kLanes is at most `capacity`. max_skin (m)
+  /// is at least skin[j] of every such j (the widest skin near the slot, neighbour_lists.cpp); skin
+  /// is in slot order and readable kSnapshotPadding past the last slot.
+  int (*list_neighbours)(const NeighbourData& data, int slot, float radius, const float* skin, float max_skin,
+                         int* out, int capacity);
   /// Bone angles (rad) of `count` fish: out[10 i + k] = scale[i] sin(phase[i] - delay[k])
   /// amplitude[k] + bend[i] arc[k], from the wave's per-bone cos(delay), sin(delay).
   void (*wave_angles)(const float* phase, const float* scale, const float* bend, int count,
