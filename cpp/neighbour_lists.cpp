@@ -39,11 +39,14 @@ void widen_along(int axis, int k, const int dims[3], bool periodic, std::vector<
     for (int ic = 0; ic < dims[c]; ++ic) {
       float* const v = values->data() + ib * stride[b] + ic * stride[c];
       for (int i = 0; i < n; ++i) was[i] = v[i * stride[axis]];
+      if (2 * k + 1 >= n) {  // every box's window is the whole line
+        const float widest = *std::max_element(was.begin(), was.end());
+        for (int i = 0; i < n; ++i) v[i * stride[axis]] = widest;
+        continue;
+      }
       for (int i = 0; i < n; ++i) {
         float widest = 0.0f;
-        if (2 * k + 1 >= n) {
-          for (int j = 0; j < n; ++j) widest = std::max(widest, was[j]);
-        } else if (periodic) {
+        if (periodic) {
           for (int j = i - k; j <= i + k; ++j) widest = std::max(widest, was[(j + n) % n]);
         } else {
           for (int j = std::max(0, i - k); j <= std::min(n - 1, i + k); ++j) widest = std::max(widest, was[j]);
