@@ -218,6 +218,17 @@ inline void integrate_pack(MotionBlock& b, int at, float dt_s, float smoothing_s
   // path it sweeps, are what locomotion set.
   const F8 stride = dt * speed;
   F8 ex = load(b.separation[0] + at), ey = load(b.separation[1] + at), ez = load(b.separation[2] + at);
+  // A pair's move is half its shortfall, and the clearance is at most the collision distance,
+  // so no one contact moves a fish more than half that. Summed over many, as in fish stacked
+  // at one point by set_state or a scatter spawn far too small for the school, the moves
+  // flung fish metres in one substep (1,000 fish in a micrometre: 19 m). The sum is kept to
+  // that bound: such a stack comes apart over a few substeps, and a school whose contacts are
+  // a few hundredths of a length deep, as any school swimming is, never meets it.
+  const F8 most = splat(0.5f * c.collision_distance) * l;
+  const F8 e2 = dot3(ex, ey, ez, ex, ey, ez);
+  const M8 over = e2 > most * most;
+  const F8 cut = select(over, most / sqrt(select(over, e2, one)), one);
+  ex = ex * cut, ey = ey * cut, ez = ez * cut;
   const F8 forward = dot3(ex, ey, ez, tx, ty, tz);
   ex = ex - forward * tx, ey = ey - forward * ty, ez = ez - forward * tz;
   store(b.position[0] + at, (load(b.position[0] + at) + stride * tx) + ex);

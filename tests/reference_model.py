@@ -218,13 +218,18 @@ def body_reach(a, h, p):
 
 def separation(x, heading, lengths, p):
     """Each fish's move out of bodies closer than the least clearance now (m): half the shortfall
-    of each such pair, straight away from the other fish (cpp/neighbour_kernel_impl.h)."""
+    of each such pair, straight away from the other fish (cpp/neighbour_kernel_impl.h), the sum
+    kept to at most half the collision distance (cpp/motion_kernel_impl.h)."""
     *_, sensed, _, g_now, away = pair_geometry(x, heading, lengths, p)
     clearance = (body_reach(away, heading[:, None, :], p) * lengths[:, None] +
                  body_reach(away, heading[None, :, :], p) * lengths[None, :] + CLEARANCE_ROOM * lengths[:, None])
     clearance = np.minimum(clearance, p.collision_distance * lengths[:, None])
     shortfall = np.where(sensed & (g_now < clearance), 0.5 * (clearance - g_now), 0.0)
-    return -(away * shortfall[:, :, None]).sum(axis=1)
+    move = -(away * shortfall[:, :, None]).sum(axis=1)
+    # At most half the collision distance in all: the most one contact can ask.
+    most = 0.5 * p.collision_distance * lengths
+    size = np.linalg.norm(move, axis=1)
+    return move * np.where(size > most, most / np.where(size > most, size, 1.0), 1.0)[:, None]
 
 
 def allocate(requests, budget):
