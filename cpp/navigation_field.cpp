@@ -32,16 +32,19 @@ void NavigationField::lay_out(const glm::vec3& lo, const glm::vec3& hi, float ce
   }
   obstacles_ = std::move(obstacles);
   container_ = std::move(container);
-  // Cells of side `cell`, grown by the cube root of the excess until the count fits.
+  // Cells of side `cell`, grown by the cube root of the excess until the count fits: first to
+  // at most kMaxCells along the longest side, so that no count overflows (a 20 km box in
+  // millimetre cells is 8e21 cells), counted in double.
   const glm::vec3 size = hi - lo;
+  cell = std::max(cell, std::max({size.x, size.y, size.z}) / float(kMaxCells));
   for (;;) {
-    long long total = 1;
+    double total = 1.0;
     for (int a = 0; a < 3; ++a) {
       dims_[a] = std::max(1, int(std::ceil(size[a] / cell)));
       total *= dims_[a];
     }
     if (total <= kMaxCells) break;
-    cell *= 1.001f * float(std::cbrt(double(total) / kMaxCells));
+    cell *= 1.001f * float(std::cbrt(total / kMaxCells));
   }
   cell_ = cell;
   clearance_ = kClearance * cell;
