@@ -27,6 +27,9 @@ constexpr int kMaxCount = 1000000;
 // points, predators, set_state) lies within this of the origin on each axis. Fish smaller or
 // slower than a default one want to stay nearer.
 constexpr double kMaxCoordinate = 10000.0;  // m
+// The fastest velocity set_state takes (m/s): well past the fastest fish, max_speed 25 L/s of
+// the longest body, 20 m x 1.3, which each substep brings any faster one down to.
+constexpr double kMaxSpeed = 1000.0;
 
 // boundary_size is three numbers whatever the shape, so the shape can change without it; the
 // error a bad one gets says so.

@@ -201,11 +201,9 @@ void School::renumber(const std::vector<int>& order) {
   fish_.swap(spare_fish_);
 }
 
-void School::substep(float dt) {
+void School::substep(float dt, const glm::dvec3& mean) {
   // One sum of the positions for both: the lists' test takes the school's mean move out, and
   // the centring force pulls toward the centre (renumbering the fish moves none of them).
-  const glm::dvec3 mean = mean_position();
-  require_within_range(mean);
   // Predators move first: fish steer by, and keep clear of, where they are at the step's end.
   for (Predator& p : surroundings_.predators) p.position += dt * p.velocity;
   // The threat level, from where the fish are and the predators now are; the school steers
@@ -279,13 +277,12 @@ void School::substep(float dt) {
 // stopped with the reason, not left to slow down unseen.
 constexpr double kMaxSchoolCentre = 16384.0;
 
-void School::require_within_range(const glm::dvec3& centre) const {
-  if (std::fabs(centre.x) <= kMaxSchoolCentre && std::fabs(centre.y) <= kMaxSchoolCentre &&
-      std::fabs(centre.z) <= kMaxSchoolCentre) {
-    return;
-  }
-  throw std::runtime_error("the school's centre has reached (" + number_text(float(centre.x)) + ", " +
-                           number_text(float(centre.y)) + ", " + number_text(float(centre.z)) + ") m, past the " + number_text(kMaxSchoolCentre) +
+void School::require_within_range(const glm::dvec3& centre, double reach) const {
+  const double limit = kMaxSchoolCentre - reach;
+  if (std::fabs(centre.x) <= limit && std::fabs(centre.y) <= limit && std::fabs(centre.z) <= limit) return;
+  throw std::runtime_error("the school's centre is at (" + number_text(float(centre.x)) + ", " +
+                           number_text(float(centre.y)) + ", " + number_text(float(centre.z)) + ") m, and this step could take it past the " +
+                           number_text(kMaxSchoolCentre) +
                            " m from the origin on an axis up to which float32 positions hold a fish's substep: "
                            "simulate it nearer the origin (MAX_COORDINATE), or for less time");
 }
@@ -298,12 +295,19 @@ void School::step(double dt_s) {
   }
   const int pieces = int(std::ceil(dt_s / params_.max_substep - 1e-9));
   const float dt = float(dt_s / pieces);
+  // A step is taken whole or refused before any fish moves: refused if swimming could take the
+  // centre past the range, a fish swimming at most max_speed L. (Fish moved apart move in
+  // pairs, each the other's way round, and walls and predators' shells keep fish in the
+  // scene, which lies within the range: the few millimetres those may add to the centre past
+  // 2^14 m cost no precision worth the name, and the next step is refused.)
+  const glm::dvec3 mean = mean_position();
+  require_within_range(mean, double(max_length_) * params_.max_speed * dt_s);
   if (moves_constrained()) {  // what constrain_move keeps each fish's move from
     pool_->parallel_for(count(), [&](int begin, int end) {
       for (int i = begin; i < end; ++i) step_start_[i] = state_[i].position;
     }, kStreamingGrain);
   }
-  for (int p = 0; p < pieces; ++p) substep(dt);
+  for (int p = 0; p < pieces; ++p) substep(dt, p == 0 ? mean : mean_position());
   time_s_ += dt_s;
 }
 
@@ -421,19 +425,46 @@ void School::set_state(const float* positions, const float* velocities) {
   for (int i = 0; i < 3 * n; ++i) {
     if (!std::isfinite(velocities[i])) throw std::invalid_argument("velocities must be finite");
   }
+  const std::string wrong = misplaced(positions, surroundings_.obstacles.get(), surroundings_.container.get());
+  if (!wrong.empty()) throw std::invalid_argument("positions: " + wrong);
+  // Lengths in double: finite components of 1e20 m/s square past float's range.
+  const auto velocity = [&](int i) {
+    return glm::dvec3(velocities[3 * i], velocities[3 * i + 1], velocities[3 * i + 2]);
+  };
   for (int i = 0; i < n; ++i) {
-    const glm::vec3 v(velocities[3 * i], velocities[3 * i + 1], velocities[3 * i + 2]);
-    const float speed = glm::length(v);
-    if (!(speed > 0.0f)) throw std::invalid_argument("velocities must be non-zero (fish " + std::to_string(i) + ")");
+    const double speed = glm::length(velocity(i));
+    if (!(speed > 0.0)) throw std::invalid_argument("velocities must be non-zero (fish " + std::to_string(i) + ")");
+    if (!(speed <= kMaxSpeed)) {
+      throw std::invalid_argument("velocities must be at most " + number_text(kMaxSpeed) + " m/s, got " +
+                                  number_text(speed) + " for fish " + std::to_string(i));
+    }
   }
   for (int i = 0; i < n; ++i) {
-    const glm::vec3 v(velocities[3 * i], velocities[3 * i + 1], velocities[3 * i + 2]);
+    const glm::dvec3 v = velocity(i);
     Kinematics& k = state_[stored_[i]];
     k.position = glm::vec3(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]);
-    k.speed = glm::length(v);
-    k.heading = v / k.speed;
+    k.speed = float(glm::length(v));
+    k.heading = glm::vec3(v / glm::length(v));
   }
   lists_.invalidate();
+}
+
+void School::set_obstacles(std::shared_ptr<const TriangleMesh> mesh) {
+  std::vector<float> here(3 * std::size_t(count()));
+  write_positions(here.data());
+  const std::string wrong = misplaced(here.data(), mesh.get(), surroundings_.container.get());
+  if (!wrong.empty()) throw std::invalid_argument("obstacles: " + wrong);
+  surroundings_.obstacles = std::move(mesh);
+  field_stale_ = true;
+}
+
+void School::set_container(std::shared_ptr<const TriangleMesh> mesh) {
+  std::vector<float> here(3 * std::size_t(count()));
+  write_positions(here.data());
+  const std::string wrong = misplaced(here.data(), surroundings_.obstacles.get(), mesh.get());
+  if (!wrong.empty()) throw std::invalid_argument("container: " + wrong);
+  surroundings_.container = std::move(mesh);
+  field_stale_ = true;
 }
 
 void School::set_phases(const float* phases) {
@@ -441,8 +472,13 @@ void School::set_phases(const float* phases) {
   for (int i = 0; i < n; ++i) {
     if (!std::isfinite(phases[i])) throw std::invalid_argument("phases must be finite");
   }
-  constexpr float kTwoPi = 6.283185307179586f;
-  for (int i = 0; i < n; ++i) state_[stored_[i]].phase = phases[i] - kTwoPi * std::floor(phases[i] / kTwoPi);
+  // Wrapped in double: in float, 1e30 - 2 pi floor(1e30 / 2 pi) is no phase at all (7.6e22),
+  // and the wave of it NaN.
+  for (int i = 0; i < n; ++i) {
+    const double wrapped = std::fmod(double(phases[i]), 2.0 * kPi);
+    const float phase = float(wrapped < 0.0 ? wrapped + 2.0 * kPi : wrapped);
+    state_[stored_[i]].phase = phase < float(2.0 * kPi) ? phase : 0.0f;
+  }
 }
 
 SteeringBreakdown School::steering() const {
@@ -483,10 +519,21 @@ SteeringBreakdown School::steering() const {
 std::vector<int> School::neighbours(int i, double radius_m) const {
   if (i < 0 || i >= count()) throw std::invalid_argument("fish index " + std::to_string(i) + " out of range [0, " + std::to_string(count()) + ")");
   if (!(radius_m > 0.0 && std::isfinite(radius_m))) throw std::invalid_argument("radius must be positive and finite");
-  build_probe(float(radius_m));
-  const float r2 = float(radius_m * radius_m);
   const int stored = stored_[i];
   const glm::vec3 p = state_[stored].position;
+  // A radius past the farthest fish finds them all: so it is answered, not turned into grid
+  // cells whose size and squared radius overflow float (3.5e38 m found none).
+  double farthest = 0.0;
+  for (const Kinematics& k : state_) farthest = std::max(farthest, glm::length(glm::dvec3(k.position) - glm::dvec3(p)));
+  if (radius_m >= farthest) {
+    std::vector<int> all;
+    for (int j = 0; j < count(); ++j) {
+      if (j != i) all.push_back(j);
+    }
+    return all;
+  }
+  build_probe(float(radius_m));
+  const float r2 = float(radius_m * radius_m);
   const float xyz[3] = {p.x, p.y, p.z};
   std::vector<int> found;
   const std::vector<int>& order = probe_grid_.order();

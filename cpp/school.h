@@ -75,21 +75,18 @@ class School {
   void write_sensed(float* out) const;                  // N, neighbours within perception range in the last substep
 
   /// Replaces positions (m) and velocities (m/s; speed along the direction, which becomes the
-  /// heading, clamped to the pitch limit). Throws std::invalid_argument on non-finite values or
-  /// a zero velocity.
+  /// heading; the next substep brings both within max_speed and the pitch limit). Throws
+  /// std::invalid_argument on non-finite values, a zero velocity, one over kMaxSpeed, or a
+  /// position inside an obstacle or outside the container, the box or the sphere.
   void set_state(const float* positions_xyz, const float* velocities_xyz);
   /// Replaces the tail-beat phases (rad, any finite value; wrapped to [0, 2 pi)).
   void set_phases(const float* phases_rad);
 
   /// Obstacles the fish stay outside of, and a closed mesh they stay inside (null: none).
-  void set_obstacles(std::shared_ptr<const TriangleMesh> mesh) {
-    surroundings_.obstacles = std::move(mesh);
-    field_stale_ = true;
-  }
-  void set_container(std::shared_ptr<const TriangleMesh> mesh) {
-    surroundings_.container = std::move(mesh);
-    field_stale_ = true;
-  }
+  /// Either throws std::invalid_argument, changing nothing, if a fish's position would then
+  /// lie inside an obstacle or outside the container.
+  void set_obstacles(std::shared_ptr<const TriangleMesh> mesh);
+  void set_container(std::shared_ptr<const TriangleMesh> mesh);
   /// The predators now; between calls each moves on at its velocity.
   void set_predators(std::vector<Predator> predators) { surroundings_.predators = std::move(predators); }
   /// The school's target point or path (no points: none).
@@ -151,6 +148,10 @@ class School {
   bool spawn_site_clear(const glm::vec3& p) const;
   bool body_fits(const glm::vec3& position, const glm::vec3& heading, float length) const;
   bool inside_walls(const glm::vec3& p) const;  // inside the box or sphere (true without one)
+  // What is wrong with the first of the fish's positions (m, xyz, count() of them, in the
+  // caller's order) inside an obstacle, outside the container or outside the box or sphere,
+  // with these meshes; empty if none is.
+  std::string misplaced(const float* positions_xyz, const TriangleMesh* obstacles, const TriangleMesh* container) const;
   bool meshes_or_walls() const {
     return surroundings_.obstacles || surroundings_.container || params_.boundary != BoundaryShape::kNone;
   }
@@ -172,7 +173,8 @@ class School {
   // from a fish with neighbours.
   static float centring_slack(const glm::vec3& position, int visible, const SchoolExtent& school,
                               const Surroundings& around);
-  void substep(float dt);
+  // One substep, from the fish's mean position now (m).
+  void substep(float dt, const glm::dvec3& mean);
   // Puts the fish in the order the lists have just sorted them into (slot -> stored fish),
   // so that the step reads and writes each fish's state in turn.
   void renumber(const std::vector<int>& order);
@@ -180,8 +182,9 @@ class School {
   void build_probe(float cell_size) const;
   // The mean of the fish's positions (m), and the school's centre and size from it.
   glm::dvec3 mean_position() const;
-  // std::runtime_error if the school's centre (m) has swum past kMaxSchoolCentre on an axis.
-  void require_within_range(const glm::dvec3& centre) const;
+  // std::runtime_error if the school's centre (m) could pass kMaxSchoolCentre on an axis
+  // by moving `reach` (m) more.
+  void require_within_range(const glm::dvec3& centre, double reach) const;
   // Whether the fish's moves are kept clear of something (obstacles, a container, predators):
   // then each substep's constrain_move, from where the fish were when step() began.
   bool moves_constrained() const {

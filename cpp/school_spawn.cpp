@@ -227,6 +227,22 @@ bool School::inside_walls(const glm::vec3& p) const {
   }
 }
 
+std::string School::misplaced(const float* positions, const TriangleMesh* obstacles,
+                              const TriangleMesh* container) const {
+  for (int i = 0; i < count(); ++i) {
+    const glm::vec3 p(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]);
+    const char* where = obstacles && obstacles->contains(p)    ? "inside an obstacle"
+                        : container && !container->contains(p) ? "outside the container"
+                        : !inside_walls(p)                     ? "outside the boundary's box or sphere"
+                                                               : nullptr;
+    if (where) {
+      return "fish " + std::to_string(i) + " at (" + number_text(p.x) + ", " + number_text(p.y) + ", " +
+             number_text(p.z) + ") m would be " + where;
+    }
+  }
+  return "";
+}
+
 std::string School::spawn_surroundings() const {
   const bool container = surroundings_.container || params_.boundary != BoundaryShape::kNone;
   if (container && surroundings_.obstacles) return "inside the container and clear of the obstacles";

@@ -136,6 +136,9 @@ int threads_argument(const py::handle& value) {
 // A real number as a double: an int too big for one is +-infinity, which the range checks
 // after this reject by name.
 double real_argument(const char* name, const py::handle& value) {
+  if (py::isinstance<py::bool_>(value)) {  // True is 1 to Python, never a time or a rate
+    throw py::type_error(std::string(name) + " must be a number, got bool");
+  }
   if (PyLong_Check(value.ptr()) && !py::isinstance<py::bool_>(value)) {
     const double d = PyLong_AsDouble(value.ptr());
     if (!(d == -1.0 && PyErr_Occurred())) return d;
@@ -231,6 +234,8 @@ fish steer round and never cross, or, passed as a container, a closed tank they 
           py::arg("x"), py::arg("y"), py::arg("z"), "Whether the point lies inside (for closed meshes).");
   cls.def("first_hit", [](const Mesh& mesh, const py::object& a, const py::object& b) -> py::object {
     const FloatArray pa = checked_array("a", a, {3}), pb = checked_array("b", b, {3});
+    shoal::validate_point("a", pa.data());
+    shoal::validate_point("b", pb.data());
     float t = 0.0f;
     glm::vec3 n;
     if (!mesh.first_hit(glm::vec3(pa.at(0), pa.at(1), pa.at(2)), glm::vec3(pb.at(0), pb.at(1), pb.at(2)), &t, &n)) return py::none();
@@ -238,6 +243,8 @@ fish steer round and never cross, or, passed as a container, a closed tank they 
   }, py::arg("a"), py::arg("b"), "Fraction along the segment a -> b ((3,) float32) of its first crossing, or None.");
   cls.def("closest_point", [](const Mesh& mesh, const py::object& p, double max_distance) -> py::object {
     const FloatArray pp = checked_array("p", p, {3});
+    shoal::validate_point("p", pp.data());
+    if (!(max_distance >= 0.0)) throw py::value_error("max_distance must be at least 0 m, got " + shoal::number_text(max_distance));
     glm::vec3 q, n;
     if (!mesh.closest_point(glm::vec3(pp.at(0), pp.at(1), pp.at(2)), float(max_distance), &q, &n)) return py::none();
     FloatArray out({py::ssize_t(3)});
@@ -264,6 +271,9 @@ BoundaryShape boundary_from_name(const std::string& name) {
 }
 
 void set_vector(const char* name, double* out, const py::handle& value) {
+  if (PyAnySet_Check(value.ptr())) {  // no order: which number is x?
+    throw py::value_error(std::string(name) + " must be 3 numbers (m) in order, got a set");
+  }
   std::vector<double> v;
   try {
     v = py::cast<std::vector<double>>(value);
@@ -482,15 +492,27 @@ py::dict simulate(const SchoolParams& params, const py::object& frames_arg, cons
   shoal::require_frame_rate(fps);
   if (!(warmup >= 0.0 && warmup <= 3600.0)) throw py::value_error("warmup must be in [0, 3600] s, got " + shoal::number_text(warmup));
   // Predator paths: (P, frames, 3) float32, a position per recorded frame.
-  const py::ssize_t predators = predator_paths.is_none() ? 0 : py::reinterpret_borrow<py::array>(predator_paths).shape(0);
-  FloatArray paths = predators ? checked_array("predator paths", predator_paths, {predators, py::ssize_t(frames), 3}) : FloatArray();
-  FloatArray radii = predators ? checked_array("predator radii", predator_radii, {predators}) : FloatArray();
+  // P is read off the array's first axis only once it is known to be an array of three axes.
+  const bool hunted = !predator_paths.is_none();
+  if (hunted && !(py::isinstance<py::array>(predator_paths) && py::reinterpret_borrow<py::array>(predator_paths).ndim() == 3)) {
+    const std::string got = py::isinstance<py::array>(predator_paths)
+                                ? std::to_string(py::reinterpret_borrow<py::array>(predator_paths).ndim()) + " axes"
+                                : std::string(py::str(py::type::of(predator_paths).attr("__name__")));
+    throw py::value_error("predator paths must be a numpy array of shape (predators, " + std::to_string(frames) +
+                          ", 3), got " + got);
+  }
+  const py::ssize_t predators = hunted ? py::reinterpret_borrow<py::array>(predator_paths).shape(0) : 0;
+  FloatArray paths = hunted ? checked_array("predator paths", predator_paths, {predators, py::ssize_t(frames), 3}) : FloatArray();
+  FloatArray radii = hunted ? checked_array("predator radii", predator_radii, {predators}) : FloatArray();
   const shoal::Goal goal = goal_from(goal_points, goal_loop);
   School school(params, threads, mesh_or_null(obstacles, "obstacles"), mesh_or_null(container, "container"));
   school.set_goal(goal);
   const py::ssize_t f = frames, n = school.count(), b = shoal::kBoneCount;
   const std::size_t cells = std::size_t(f) * std::size_t(n);
-  if (cells * 24 > std::size_t(8) << 30) {
+  // Per frame and fish: positions, velocities (3 floats each), the orientation (4), the bone
+  // angles (kBoneCount), the frequency and the phase (1 each).
+  const std::size_t bytes_each = sizeof(float) * (3 + 3 + 4 + std::size_t(b) + 1 + 1);
+  if (cells * bytes_each > std::size_t(8) << 30) {
     throw py::value_error("frames x count = " + std::to_string(cells) + " would need more than 8 GB; bake in pieces");
   }
   std::vector<shoal::Predator> hunters(predators);
@@ -675,7 +697,8 @@ void bind_school(py::module_& m) {
                             "how many times the goal's navigation field has been swept: when first needed, then "
                             "whenever the target moved more than a cell (a path goal) or the lattice was laid out "
                             "anew; 0 without meshes or a goal (docs/model.md)");
-  cls.def_property_readonly("params", &School::params);
+  // A copy: changing it must not change the running school, which validated its own.
+  cls.def_property_readonly("params", [](const School& s) { return s.params(); });
   cls.def_property_readonly("threat", &School::threat,
                             "the school's threat level, 0 - 1: 1 while a fish is within predator_reaction_distance "
                             "of a predator, then decaying as exp(-t / threat_memory)");

@@ -92,6 +92,10 @@ def test_simulate_rejects_bad_arguments():
         shoal.simulate({"count": 3}, 2)
     with pytest.raises(ValueError, match="more than 8 GB"):
         shoal.simulate(shoal.SchoolParams(count=1_000_000), 1_000_000)
+    # 80 bytes a fish and frame are recorded (positions, velocities, orientation, ten bone
+    # angles, frequency, phase): 2e8 of them are 16 GB, which a guard counting 24 let through.
+    with pytest.raises(ValueError, match="more than 8 GB"):
+        shoal.simulate(shoal.SchoolParams(count=2_000), 100_000)
     with pytest.raises(ValueError, match="min_speed"):
         shoal.simulate(shoal.SchoolParams(min_speed=5.0), 2)
 

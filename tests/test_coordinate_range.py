@@ -93,19 +93,42 @@ def test_points_at_the_bound_are_taken():
 def test_a_school_that_swims_far_past_the_range_is_stopped_with_the_reason():
     """A school may swim on from the 10,000 m its spawn must lie within, but not past 16,384 m
     (2^14: float32's spacing doubles there). Big fast fish (20 m at 2 L/s) spawned at the bound,
-    heading along +x without noise, get there within some 300 s: the substep that would start
-    past it raises, naming where the centre is, and the school stays as the last one left it."""
+    heading along +x without noise, get there within some 300 s: the step that could take the
+    centre past it raises before any fish moves, naming where the centre is, and the school stays
+    as the last step left it, its clock too."""
     params = shoal.SchoolParams(count=20, seed=3, body_length=20.0, wander=0.0, heading_spread=0.0,
                                 spawn_center=(1e4, 0.0, 0.0))
     school = shoal.School(params)
     last = None
-    with pytest.raises(RuntimeError, match=r"^the school's centre has reached \(.+\) m, past the 16384 m "):
+    with pytest.raises(RuntimeError, match=r"^the school's centre is at \(.+\) m, and this step could take it past "
+                                           r"the 16384 m "):
         for _ in range(60000):
             school.step(params.max_substep)  # one substep a step
-            last = school.positions.copy()
-    centre = last.astype(np.float64).mean(axis=0)
-    assert 16384.0 < np.max(np.abs(centre)) < 16400.0  # just past it, after the last substep
-    np.testing.assert_array_equal(school.positions, last)
+            last = (school.positions.copy(), school.time, school.substeps)
+    centre = last[0].astype(np.float64).mean(axis=0)
+    # At most a step's swim short of it: max_speed L dt.
+    reach = school.body_lengths.max() * params.max_speed * params.max_substep
+    assert 16384.0 - 1.01 * reach < np.max(np.abs(centre)) <= 16384.0
+    np.testing.assert_array_equal(school.positions, last[0])
+    assert (school.time, school.substeps) == last[1:]
+
+
+def test_a_long_step_near_the_range_is_refused_whole():
+    """A step of many substeps that could carry the centre past the range is refused before its
+    first substep, not stopped part-way with some substeps kept and the clock not moved on; a
+    shorter step still goes."""
+    params = shoal.SchoolParams(count=10, seed=3, body_length=20.0, wander=0.0, heading_spread=0.0,
+                                spawn_center=(1e4, 0.0, 0.0))
+    school = shoal.School(params)
+    with pytest.raises(RuntimeError, match="this step could take it past the 16384 m"):
+        for _ in range(1000):
+            before = (school.positions.copy(), school.velocities.copy(), school.time, school.substeps)
+            school.step(20.0)  # 2,000 substeps, up to 5 km at max_speed
+    np.testing.assert_array_equal(school.positions, before[0])
+    np.testing.assert_array_equal(school.velocities, before[1])
+    assert (school.time, school.substeps) == before[2:]
+    assert np.max(np.abs(school.positions.astype(np.float64).mean(axis=0))) < 16384.0
+    school.step(params.max_substep)  # a short step still goes
 
 
 @pytest.mark.parametrize("radius", [1e30, np.inf, np.nan, 10000.5, -1.0])
