@@ -17,14 +17,20 @@ def _frames(name: str, array: np.ndarray) -> np.ndarray:
         raise ValueError(f"{name} must have shape (N, 3) or (F, N, 3), got {np.shape(array)}")
     if a.shape[-2] < 1:
         raise ValueError(f"{name} must hold at least one fish, got shape {np.shape(array)}")
+    if a.ndim == 3 and a.shape[0] < 1:
+        raise ValueError(f"{name} must hold at least one frame, got shape {np.shape(array)}")
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name} must be finite")
     return a
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+    # Each row scaled by its largest component first: the norm of 1e200s overflows, of 1e-200s
+    # underflows, and either made a unit vector zero.
+    scale = np.max(np.abs(v), axis=-1, keepdims=True)
+    s = np.divide(v, scale, out=np.zeros_like(v), where=scale > 0)
+    n = np.linalg.norm(s, axis=-1, keepdims=True)
+    return np.divide(s, n, out=np.zeros_like(s), where=n > 0)
 
 
 def polarization(velocities: np.ndarray) -> np.ndarray | float:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,7 +38,12 @@ class Predator:
 
     def __post_init__(self):
         object.__setattr__(self, "positions", _points("Predator positions", self.positions))
-        r = float(self.radius)
+        if isinstance(self.radius, (bool, np.bool_)) or not isinstance(self.radius, (numbers.Real, np.floating, np.integer)):
+            raise TypeError(f"Predator radius must be a number (m), got {self.radius!r}")
+        try:
+            r = float(self.radius)
+        except OverflowError:
+            r = math.inf
         if not 0.0 <= r <= MAX_COORDINATE:  # no fish comes within it: no larger than the world
             raise ValueError(f"Predator radius must be in [0, {MAX_COORDINATE:g}] m, got {self.radius!r}")
         object.__setattr__(self, "radius", r)
@@ -55,6 +62,8 @@ class Goal:
 
     def __post_init__(self):
         object.__setattr__(self, "points", _points("Goal points", self.points))
+        if not isinstance(self.loop, (bool, np.bool_)):  # "no" is true to bool()
+            raise TypeError(f"Goal loop must be True or False, got {self.loop!r}")
         object.__setattr__(self, "loop", bool(self.loop))
 
 
@@ -87,7 +96,8 @@ def predator_shoves(trajectory, predators, jump: float = 0.25) -> list[Shove]:
     body lengths, seen from the predator (the fish's move less the predator's), ending within a
     body length of the predator's ``min_approach`` shell, was the shell's push: a jump no fish
     swims (the other constraints, walls and the least clearance between bodies, move a fish by
-    hundredths of a body length a substep). A fish carried along on the shell of a predator
+    hundredths of a body length a substep in a school that swims, and the least clearance never
+    by more than half the collision distance, as fish stacked at one point come apart). A fish carried along on the shell of a predator
     faster than itself moves with it and is not a shove, nor is one nudged aside by a strike a
     little faster than it can flee: that is what a predator striking through a school does to
     the fish in its way.
