@@ -90,7 +90,8 @@ enum class BoundaryShape : int { kNone = 0, kBox = 1, kSphere = 2 };
   X(cruise_speed, REAL, 2.0, 0.05, 20.0, "L/s",                                                  \
     "speed a lone fish settles at: propulsion / drag")                                           \
   X(min_speed, REAL, 0.3, 0.0, 20.0, "L/s", "slowest a fish swims")                              \
-  X(max_speed, REAL, 10.0, 0.1, 25.0, "L/s", "fastest a fish swims (burst about 10 L/s)")         \
+  X(max_speed, REAL, 16.0, 0.1, 25.0, "L/s",                                                    \
+    "fastest a fish swims: a C-start's peak (Videler & Wardle: 13 - 19 L/s)")                    \
   X(drag, REAL, 2.0, 0.01, 100.0, "1/s",                                                         \
     "viscous drag gamma / m: speed relaxes toward cruise in 1 / drag seconds")                   \
   X(alignment, REAL, 2.0, 0.0, 100.0, "1/s",                                                     \
@@ -147,11 +148,11 @@ enum class BoundaryShape : int { kNone = 0, kBox = 1, kSphere = 2 };
     "fish steer round what they would reach within this time")                                   \
   X(predator_reaction_distance, REAL, 4.0, 0.0, 100.0, "L",                                      \
     "distance from a predator's surface at which fish start to flee")                            \
-  X(burst_speed, REAL, 8.0, 0.1, 25.0, "L/s",                                                    \
-    "speed a startled fish heads for (Videler & Wardle: about 10 L/s)")                          \
+  X(burst_speed, REAL, 10.0, 0.1, 25.0, "L/s",                                                   \
+    "speed a fleeing fish holds (Videler & Wardle: about 10 L/s)")                               \
   X(flee_rate, REAL, 8.0, 0.0, 100.0, "1/s", "how hard a fish turns toward its escape heading")  \
-  X(escape_acceleration, REAL, 250.0, 0.0, 2000.0, "L/s^2",                                      \
-    "fast start: the acceleration a startled fish reaches burst speed with (0: no fast start)")   \
+  X(escape_acceleration, REAL, 400.0, 0.0, 2000.0, "L/s^2",                                      \
+    "fast start: the acceleration a startled fish strokes toward max_speed with (0: none)")      \
   X(startle_distance, REAL, 1.5, 0.0, 100.0, "L",                                                \
     "a predator's surface this close sets off a fish's C-start, all or none (0: none)")          \
   X(min_approach, REAL, 1.0, 0.0, 100.0, "L",                                                    \

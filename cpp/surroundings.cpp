@@ -163,11 +163,11 @@ glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& 
     }
     // Startle: propulsion raised so that speed heads for burst speed, U' = gamma (U_burst -
     // U_cruise) more along the heading at full threat, which holds a fish at burst speed
-    // against its drag; and a fast start (Domenici & Blake 1997: an escape reaches its top
-    // speed within about 0.1 s, at 40 - 250 m/s^2, hundreds of body lengths a second squared),
-    // escape_acceleration at cruise speed, falling linearly to nothing at burst speed, so
-    // that speed relaxes to burst speed on the time scale (U_burst - U_cruise) / a_escape
-    // (0.024 s by default). A C-start turns the body first and strokes after (Domenici & Blake:
+    // against its drag; and a stroke (Domenici & Blake 1997: an escape reaches its top speed
+    // within about 0.1 s, at 40 - 250 m/s^2, hundreds of body lengths a second squared),
+    // escape_acceleration at cruise speed, falling linearly to nothing at the top speed it
+    // strokes for (below), so that speed rises to it on the time scale (U_top - U_cruise) /
+    // a_escape (0.035 s by default in a fast start). A C-start turns the body first and strokes after (Domenici & Blake:
     // stage 1, the turn, then stage 2, the push): the fast start is weighted by how far the
     // fish already heads along its escape, cos of the angle between them, none while it still
     // faces the threat side. All the fish near a predator that strikes dart off at once, each
@@ -175,11 +175,15 @@ glm::vec3 flee(const FishView& fish, const Surroundings& s, const Coefficients& 
     // heading is at flee_rate, as the head-axis term turns toward the best heading; in a fast
     // start at c.fast_turn_rate (kFastStartTurnRate), which the locomotion lets it
     // (motion_kernel_impl.h).
+    // The fast start strokes toward max_speed, the graded flight toward burst speed: an escape
+    // peaks at 13 - 19 L/s within a tenth of a second and averages about 10 L/s (Videler &
+    // Wardle 1991; Harper & Blake 1990), so the peak is the C-start's, and once it is over
+    // the speed relaxes toward burst speed on the drag's time, 1 / drag.
     const glm::vec3 turn = (turn_rate * std::max(fish.speed, fish.cruise_speed)) * (escape - fish.heading);
+    const float top = starting ? std::max(c.max_speed, c.burst_speed) : c.burst_speed;  // L/s
     float stroke = 0.0f;  // L/s^2, the fast start's
-    if (c.burst_speed > c.cruise_speed) {
-      const float shortfall = std::max(0.0f, c.burst_speed * fish.length - fish.speed) /
-                              ((c.burst_speed - c.cruise_speed) * fish.length);
+    if (top > c.cruise_speed) {
+      const float shortfall = std::max(0.0f, top * fish.length - fish.speed) / ((top - c.cruise_speed) * fish.length);
       const float facing = std::max(0.0f, glm::dot(fish.heading, escape));
       stroke = c.escape_acceleration * std::min(shortfall, 1.0f) * facing;
     }

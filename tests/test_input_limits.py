@@ -99,7 +99,7 @@ def test_a_velocity_too_fast_for_float_is_refused():
         assert_unchanged(school, before)
     school.set_state(school.positions, np.full((3, 3), 500.0, np.float32))  # 866 m/s: taken, then capped
     school.step(0.01)
-    assert (np.linalg.norm(school.velocities, axis=1) <= 10.0 * school.body_lengths * 1.0001).all()
+    assert (np.linalg.norm(school.velocities, axis=1) <= school.params.max_speed * school.body_lengths * 1.0001).all()
 
 
 def test_positions_where_no_fish_may_be_are_refused():

@@ -160,7 +160,7 @@ def test_a_float32_value_is_written_as_the_float_it_is():
         (dict(wavelength=0.7), r"longest stride of a fish \(0\.805 L a beat\), must be less than wavelength \(0\.7 L\)"),
         (dict(swimming_number=0.8, swimming_number_spread=0.1, wavelength=1.04), r"\(1\.04 L a beat\).*\(1\.04 L\)"),
         (dict(max_tail_beat_frequency=5.0, wavelength=0.9),
-         r"^max_speed \(10 L/s\) must be less than max_tail_beat_frequency x wavelength \(5 Hz x 0\.9 L = 4\.5 L/s\)"),
+         r"^max_speed \(16 L/s\) must be less than max_tail_beat_frequency x wavelength \(5 Hz x 0\.9 L = 4\.5 L/s\)"),
     ],
 )
 def test_the_body_wave_must_outrun_the_fish(kw, match):

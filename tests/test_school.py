@@ -257,7 +257,7 @@ def test_extreme_valid_parameters_stay_finite():
     for kw in (stiff, slack):
         traj = shoal.simulate(shoal.SchoolParams(count=50, seed=1, **kw), 48, fps=24)
         assert all(np.all(np.isfinite(getattr(traj, n))) for n in ["positions", "velocities", "orientations", "bone_angles"])
-        assert (traj.speeds / traj.body_lengths).max() <= 10.0 * (1 + 1e-5)
+        assert (traj.speeds / traj.body_lengths).max() <= traj.params.max_speed * (1 + 1e-5)
 
 
 def test_a_big_school_keeps_its_spacing():

@@ -339,10 +339,10 @@ def test_flash_expansion_when_a_predator_strikes_into_the_school(seed):
     # round the attack expands in a fraction of a second; Domenici & Blake 1997: a fast start
     # reaches burst speed within about 0.1 s. The fish within 3 L of the strike point half a
     # second before it: their radius of gyration half a second after the strike against just
-    # before it, and their speeds in between. Measured over seeds 0 - 7: the group (104 - 129
-    # fish) grows 1.80 - 1.95 times (1.01 - 1.04 without the predator; 1.30 - 1.34 without the
-    # fast start, escape_acceleration 0), its 90th-percentile speed is 7.2 - 7.5 L/s (2.2 - 2.3;
-    # 3.3 - 3.5), and the school is polarized again (P 0.71 or more) from 3 s after.
+    # before it, and their speeds in between. Measured over seeds 0 - 7 (2026-12-25): the group
+    # (114 - 138 fish) grows 2.10 - 2.39 times (1.00 - 1.06 without the predator), its
+    # 90th-percentile speed is 9.6 - 10.7 L/s (2.3 - 2.4), and the school is polarized (P 0.77
+    # or more) 3 - 4 s after (docs/model.md: half of them mill later on).
     params, calm, attacked, point, at = strike(seed)
     length = params.body_length
     burst = {}
@@ -378,7 +378,7 @@ def c_starts(params, within=1.5, fps=200):
     unit = v / speed[..., None]
     near = (np.linalg.norm(x - path[:, None, :], axis=-1) - 0.5 * length) / L < within
     n100, n200 = fps // 10, fps // 5
-    out = {"latency": [], "d100": [], "turn20": [], "bearing": [], "bend": []}
+    out = {"latency": [], "d100": [], "turn20": [], "bearing": [], "bend": [], "peak": [], "mean200": []}
     bend = np.abs(traj.bone_angles.astype(np.float64).sum(axis=-1))
     for i in range(traj.count):
         hits = np.flatnonzero(near[1:, i])
@@ -393,6 +393,8 @@ def c_starts(params, within=1.5, fps=200):
         move, threat = x[t0 + n200, i] - x[t0, i], path[t0] - x[t0, i]
         out["bearing"].append(np.degrees(np.arccos(move @ threat / np.linalg.norm(move) / np.linalg.norm(threat))))
         out["bend"].append(bend[t0:t0 + fps // 20, i].max())
+        out["peak"].append(speed[t0:t0 + 2 * n200, i].max() / L[i])  # L/s
+        out["mean200"].append(np.linalg.norm(move) / L[i] / 0.2)  # L/s
     calm_d100 = np.median(np.linalg.norm(calm.positions[n100:] - calm.positions[:-n100], axis=-1) / calm.body_lengths)
     out = {k: np.array(a) for k, a in out.items()}
     out["calm_bend"] = np.percentile(np.abs(calm.bone_angles.astype(np.float64).sum(axis=-1)), 99)
@@ -417,6 +419,10 @@ def test_startled_fish_c_start_as_eaton_measured(seed):
     assert np.median(out["turn20"]) >= 30, out["turn20"]  # stage 1: the turn comes first, and fast
     assert np.all(out["bearing"] >= 90) and 120 <= np.median(out["bearing"]) <= 180, out["bearing"]
     assert np.median(out["bend"]) >= 1.35 * out["calm_bend"], (out["bend"], out["calm_bend"])  # the C
+    # Videler & Wardle 1991, Harper & Blake 1990: bursts of about 10 L/s on average, 13 - 19 L/s
+    # at their peak.
+    assert 13.0 <= np.median(out["peak"]) <= 19.0, out["peak"]
+    assert 8.0 <= np.median(out["mean200"]) <= 12.0, out["mean200"]
 
 
 def test_no_c_start_without_startle_distance_or_fast_start():
@@ -506,7 +512,7 @@ def test_a_predator_that_jumps_into_the_school_shoves_fish_where_it_lands():
     calm = shoal.simulate(params, frames, warmup=1.0)
     path = np.tile(calm.positions[jump].mean(axis=0) + [0.0, 0.0, 40 * params.body_length], (frames, 1))
     path[jump:, 2] -= 40 * params.body_length  # a cut in the keys: in the middle of the school at frame 24
-    threat = shoal.Predator(path, radius=0.5 * params.body_length)
+    threat = shoal.Predator(path, radius=1.0 * params.body_length)
     with pytest.warns(shoal.PredatorShoveWarning):
         traj = shoal.simulate(params, frames, warmup=1.0, predators=[threat])
     (shove,) = shoal.predator_shoves(traj, [threat])

@@ -18,9 +18,10 @@ and the figures measured are in docs/presets.md; in short (P polarization, M mil
   1000 fish), with the nearest neighbour 0.53 - 0.66 L; 30 fish mill too, less steadily. A
   harmonic pull toward a home
   point (``anchoring``, the point is ``spawn_center``) holds the school in place; a turn-rate
-  limit (``max_turn_rate``, as in Couzin's model) keeps the fish from turning tighter than
-  about 1.4 L, so they circle round an emptier core, and each lap takes 2.5 s (neighbours
-  agree on a sense of rotation lap by lap); little pitch, so every fish circles about the same
+  limit (``max_turn_rate``, as in Couzin's model) keeps most turns wider than about 1.4 L (the
+  path is tighter than 1.2 L in a fifth of the fish-frames, where neighbours press), so they
+  circle round an emptier core, a lap in about 5 s at the median (neighbours agree on a sense
+  of rotation lap by lap); little pitch, so every fish circles about the same
   vertical axis; weak alignment, so the school does not polarize into a group that orbits the
   point; strong collision avoidance over a wide personal space, so the pull does not press the
   torus below half a body length between neighbours.
@@ -62,7 +63,7 @@ _PRESETS = {
     "bait_ball": dict(
         _RANDOM_START, alignment=0.0, optimal_distance=0.8, collision_distance=0.3, attraction=2.0,
         anchoring=0.5, centring=1.0, centring_slack=1.0, avoidance=60.0, wander=1.0, wander_time=0.2,
-        predator_reaction_distance=3.0, min_approach=1.0, flee_rate=8.0, burst_speed=8.0,
+        predator_reaction_distance=3.0, min_approach=1.0, flee_rate=8.0, burst_speed=8.0, max_speed=10.0,
         escape_acceleration=0.0, threat_compaction=0.25, threat_cohesion=9.0, threat_memory=5.0),
 }
 
