@@ -644,9 +644,11 @@ void bind_school(py::module_& m) {
           "time: stepping releases the GIL, and a second thread reading or changing the same school "
           "meanwhile is not guarded against.");
   cls.def("set_obstacles", [](School& s, const py::object& mesh) { s.set_obstacles(mesh_or_null(mesh, "obstacles")); },
-          py::arg("obstacles"), "Obstacles (a shoal.Obstacles) the fish stay outside of, or None.");
+          py::arg("obstacles"), "Obstacles (a shoal.Obstacles) the fish stay outside of, or None; ValueError, changing\n"
+          "nothing, if a fish is inside one.");
   cls.def("set_container", [](School& s, const py::object& mesh) { s.set_container(mesh_or_null(mesh, "container")); },
-          py::arg("container"), "A closed mesh (a shoal.Obstacles) the fish stay inside, or None.");
+          py::arg("container"), "A closed mesh (a shoal.Obstacles) the fish stay inside, or None; ValueError, changing\n"
+          "nothing, if a fish is outside it.");
   cls.def("set_predators", [](School& s, const py::object& positions, const py::object& velocities, const py::object& radii) {
             s.set_predators(predators_from(positions, velocities, radii));
           },
@@ -720,7 +722,9 @@ void bind_school(py::module_& m) {
     const FloatArray v = checked_array("velocities", velocities, {fish(s), 3});
     s.set_state(p.data(), v.data());
   }, py::arg("positions"), py::arg("velocities"),
-     "Replaces positions (N, 3) [m] and velocities (N, 3) [m/s], both float32; the heading follows the velocity.");
+     "Replaces positions (N, 3) [m] and velocities (N, 3) [m/s], both float32; the heading follows the velocity.\n"
+     "ValueError, changing nothing, for a position inside an obstacle or outside the container, box or sphere,\n"
+     "or a speed of 0 or over 1,000 m/s (the next step brings any fish within max_speed).");
   cls.def("set_phases", [](School& s, const py::object& phases) {
     const FloatArray p = checked_array("phases", phases, {fish(s)});
     s.set_phases(p.data());
