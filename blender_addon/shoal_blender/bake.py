@@ -25,7 +25,7 @@ from warnings import catch_warnings, simplefilter
 import bpy
 import numpy as np
 
-from . import actions, compat, fish_mesh, metrics, previous_bake, properties, surroundings
+from . import actions, compat, fish_mesh, memory, metrics, previous_bake, properties, surroundings
 from .tag import TAG
 
 BONE_NAMES = tuple("bone_%d" % k for k in range(10))
@@ -185,37 +185,21 @@ def _validate_name(name):
 
 
 def _validate_size(request):
-    """A bake too big for this machine's memory is refused before it starts, not found out by
-    Blender running out of memory halfway (which crashes it)."""
+    """A bake too big for the memory it may take (``memory.available``: the machine's, or less
+    under a farm job's cgroup or address-space limit) is refused before it starts, not found out
+    by Blender running out of memory halfway (which crashes it)."""
     count = request.params.get("count")
     if not isinstance(count, int) or not 1 <= count <= compat.core().MAX_COUNT:
         return  # the core names a bad count
     keys = count * request.frame_count * len(channel_layout())
     need = keys * BYTES_PER_KEY + count * BYTES_PER_FISH
-    available = available_memory()
-    if available is not None and need > available:
+    available = memory.available()
+    if available is not None and need > available[0]:
         raise ValueError(
             "%d fish x %d frames is %s keys, about %.1f GB in Blender (%d B a key and %d kB a "
-            "fish), and this machine has %.1f GB available: bake fewer fish or frames, or the "
-            "frames in pieces" % (count, request.frame_count, format(keys, ","), need / 1e9,
-                                  BYTES_PER_KEY, BYTES_PER_FISH // 1000, available / 1e9))
-
-
-def available_memory():
-    """Bytes of memory a bake can take: on Linux what the kernel counts as available now
-    (MemAvailable), elsewhere the physical memory (free memory alone would leave out the file
-    cache, which the system gives up on demand); None where neither can be told."""
-    try:
-        with open("/proc/meminfo") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    try:
-        return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-    except (ValueError, OSError, AttributeError):
-        return None
+            "fish), and %s: bake fewer fish or frames, or the frames in pieces"
+            % (count, request.frame_count, format(keys, ","), need / 1e9, BYTES_PER_KEY,
+               BYTES_PER_FISH // 1000, available[1]))
 
 
 def render_threads(scene):

@@ -306,24 +306,25 @@ def test_a_body_mesh_that_cannot_be_one_keeps_the_previous_bake(scene):
 
 def test_a_bake_too_big_for_the_memory_is_refused_before_it_starts(addon, scene, monkeypatch):
     bake = importlib.import_module(addon.__name__ + ".bake")
+    memory = importlib.import_module(addon.__name__ + ".memory")
     keys = 3 * 12 * len(bake.channel_layout())
     need = keys * bake.BYTES_PER_KEY + 3 * bake.BYTES_PER_FISH
-    monkeypatch.setattr(bake, "available_memory", lambda: need - 1)
+    monkeypatch.setattr(memory, "available", lambda: (need - 1, "this machine has 0.0 GB available"))
     before = helpers.snapshot()
     with pytest.raises(RuntimeError) as err:
         bpy.ops.shoal.bake_school(count=3, frame_start=1, frame_end=12, body='NONE')
     assert "3 fish x 12 frames is %d keys" % keys in str(err.value)
     assert "available: bake fewer fish or frames" in str(err.value)
     assert helpers.snapshot() == before
-    monkeypatch.setattr(bake, "available_memory", lambda: need)
+    monkeypatch.setattr(memory, "available", lambda: (need, "this machine has 0.0 GB available"))
     assert bpy.ops.shoal.bake_school(count=3, frame_start=1, frame_end=12, body='NONE') == {'FINISHED'}
 
 
 def test_many_fish_over_few_frames_count_what_each_fish_costs(addon, scene, monkeypatch):
     """20,000 fish x 10 frames took 2.2 - 3.4 GB, though their 3.4 million keys are 0.75 GB
     at BYTES_PER_KEY: a fish costs memory of its own (objects, pose, Action, body)."""
-    bake = importlib.import_module(addon.__name__ + ".bake")
-    monkeypatch.setattr(bake, "available_memory", lambda: int(2e9))
+    memory = importlib.import_module(addon.__name__ + ".memory")
+    monkeypatch.setattr(memory, "available", lambda: (int(2e9), "this machine has 2.0 GB available"))
     before = helpers.snapshot()
     with pytest.raises(RuntimeError) as err:
         bpy.ops.shoal.bake_school(count=20000, frame_start=1, frame_end=10, body='NONE')
@@ -333,7 +334,69 @@ def test_many_fish_over_few_frames_count_what_each_fish_costs(addon, scene, monk
 
 def test_the_memory_available_is_this_machine_s(addon):
     """Linux's MemAvailable, read independently here: between 1 MB and the physical memory."""
-    bake = importlib.import_module(addon.__name__ + ".bake")
+    memory = importlib.import_module(addon.__name__ + ".memory")
     import os
     total = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-    assert 1e6 < bake.available_memory() <= total
+    size, says = memory.machine_available()
+    assert 1e6 < size <= total and says == "this machine has %.1f GB available" % (size / 1e9)
+    assert memory.available()[0] <= size
+
+
+def _cgroup_tree(root, cgroup_lines, files):
+    """A fake /proc/self/cgroup and cgroup mount: ``files`` maps a path under ``root`` to its
+    text."""
+    root.mkdir(parents=True, exist_ok=True)
+    (root / "proc_cgroup").write_text("".join(line + "\n" for line in cgroup_lines))
+    for path, text in files.items():
+        (root / path).parent.mkdir(parents=True, exist_ok=True)
+        (root / path).write_text(text)
+    return str(root / "proc_cgroup"), str(root / "cg")
+
+
+def test_a_cgroup_s_memory_limit_is_its_headroom(addon, tmp_path):
+    """cgroup v2 as Slurm sets it (the limit on the job, the process in a step below it, the
+    page cache not counted), v1 as Docker shows it (the host's path absent in the container,
+    whose own cgroup is the mount's root), and no limit at all."""
+    memory = importlib.import_module(addon.__name__ + ".memory")
+    job = "cg/slurm/uid_0/job_7"
+    proc, root = _cgroup_tree(tmp_path / "v2", ["0::/slurm/uid_0/job_7/step_0/user/task_0"], {
+        "cg/cgroup.controllers": "cpu memory",
+        job + "/memory.max": "4000000000\n",
+        job + "/memory.current": "1500000000\n",
+        job + "/memory.stat": "anon 900000000\nfile 600000000\ninactive_file 500000000\n",
+        job + "/step_0/user/task_0/memory.max": "max\n",
+        job + "/step_0/user/task_0/memory.current": "1400000000\n",
+    })
+    free, says = memory.cgroup_headroom(proc, root)
+    assert free == 4000000000 - (1500000000 - 500000000)
+    assert says.startswith("the memory limit of this process's cgroup (%s/memory.max: 4.0 GB, "
+                           "1.0 GB in use) leaves 3.0 GB available" % (tmp_path / "v2" / job))
+    proc, root = _cgroup_tree(tmp_path / "v1", ["4:memory:/docker/abc", "0::/"], {
+        "cg/memory/memory.limit_in_bytes": "2000000000\n",
+        "cg/memory/memory.usage_in_bytes": "500000000\n",
+        "cg/unified/cgroup.procs": "",
+    })
+    assert memory.cgroup_headroom(proc, root)[0] == 1500000000
+    proc, root = _cgroup_tree(tmp_path / "none", ["4:memory:/", "0::/"], {
+        "cg/memory/memory.limit_in_bytes": "9223372036854771712\n",
+        "cg/memory/memory.usage_in_bytes": "500000000\n",
+    })
+    assert memory.cgroup_headroom(proc, root) is None
+
+
+def test_a_bake_too_big_for_its_cgroup_says_so(addon, scene, monkeypatch, tmp_path):
+    """A farm job's cgroup with less room than the machine: the refusal names the cgroup."""
+    memory = importlib.import_module(addon.__name__ + ".memory")
+    proc, root = _cgroup_tree(tmp_path, ["0::/job"], {
+        "cg/cgroup.controllers": "memory",
+        "cg/job/memory.max": "100000000\n",
+        "cg/job/memory.current": "90000000\n",
+    })
+    monkeypatch.setattr(memory, "PROC_CGROUP", proc)
+    monkeypatch.setattr(memory, "CGROUP_ROOT", root)
+    before = helpers.snapshot()
+    with pytest.raises(RuntimeError) as err:
+        bpy.ops.shoal.bake_school(count=100, frame_start=1, frame_end=12, body='NONE')
+    assert "and the memory limit of this process's cgroup (%s/job/memory.max: 0.1 GB, 0.1 GB in " \
+        "use) leaves 0.0 GB available: bake fewer fish" % root in str(err.value), str(err.value)
+    assert helpers.snapshot() == before

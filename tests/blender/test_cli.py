@@ -1,5 +1,6 @@
 """The background command line: its outputs and its exit codes, run as its own Blender."""
 
+import importlib
 import json
 import os
 import subprocess
@@ -279,6 +280,45 @@ def test_runs_and_exits_from_an_unzipped_add_on(cli, zip_path, tmp_path):
     assert "shoal: saved %s" % out in r.stdout and out.is_file()
     r = helpers.run_blender(script, ["--fish", 0], env=env, timeout=180, python_exit_code=False)
     assert_failed(r, 2, "--fish: wants a whole number from 1 to 1000000, got 0")
+
+
+def _vm_size():
+    with open("/proc/self/status") as f:
+        return next(int(l.split()[1]) * 1024 for l in f if l.startswith("VmSize:"))
+
+
+def _mem_available():
+    with open("/proc/meminfo") as f:
+        return next(int(l.split()[1]) * 1024 for l in f if l.startswith("MemAvailable:"))
+
+
+def test_a_bake_too_big_for_the_address_space_limit_is_refused(cli, addon, tmp_path):
+    """Under ``ulimit -v`` (RLIMIT_AS, as some farms limit a job) a bake the machine has room
+    for but the limit has not is refused before it starts, naming the limit, with exit 1: it
+    was started, and Blender segfaulted halfway (a null Calloc in keyframe_points.add)."""
+    import resource
+
+    bake = importlib.import_module(addon.__name__ + ".bake")
+    # Room for Blender to start and load the add-on (this process's size, which has loaded more),
+    # and a school that needs more than the whole limit.
+    limit = _vm_size() + 512 * 2**20
+    frames = 250
+    per_fish = frames * len(bake.channel_layout()) * bake.BYTES_PER_KEY + bake.BYTES_PER_FISH
+    fish = int(1.2 * limit / per_fish) + 1
+    if _mem_available() < 1.5 * fish * per_fish:
+        pytest.skip("this machine has too little memory available to tell the limits apart")
+
+    def limited():
+        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+    out = tmp_path / "never.blend"
+    cmd = helpers.blender_command(cli, [str(a) for a in ["--fish", fish, "--frames", "1-%d" % frames,
+                                                         "--body", "none", "--output", out]],
+                                  python_exit_code=False)
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600, preexec_fn=limited)
+    assert_failed(r, 1, "%d fish x %d frames is" % (fish, frames))
+    assert "this process's address-space limit (ulimit -v: %.1f GB" % (limit / 1e9) in errors(r)[0], r.stderr
+    assert "shoal: baking" not in r.stdout and not out.exists()
 
 
 # ---------------------------------------------------------------------------------------------
