@@ -432,10 +432,17 @@ def _set_scene_fps(scene, fps):
     scene.render.fps_base = whole / fps
 
 
-def _remove_factory_cube(scene):
-    """A new scene's default cube would sit in the middle of the school: drop it."""
+def _remove_factory_cube(scene, objects=(), collections=()):
+    """A new scene's default cube would sit in the middle of the school: drop it, unless the
+    command line names it (``--body-object Cube``, ``--container Cube``, ...: ``objects``) or a
+    collection that holds it (``--obstacles Collection``: ``collections``)."""
     cube = scene.objects.get("Cube")
-    if (not bpy.data.filepath and cube is not None and cube.type == 'MESH'
+    if cube is None or cube.name in objects:
+        return
+    if any(coll is not None and cube.name in coll.all_objects
+           for coll in map(bpy.data.collections.get, collections)):
+        return
+    if (not bpy.data.filepath and cube.type == 'MESH'
             and len(cube.data.vertices) == 8 and cube.location.length < 1e-6):
         mesh = cube.data
         bpy.data.objects.remove(cube)
@@ -545,7 +552,8 @@ def run(args, cleanup):
         if not first <= args.render_frame <= last:
             raise CliError(EXIT_USAGE, "--render-frame %d: outside the baked frames %d-%d"
                            % (args.render_frame, first, last))
-    _remove_factory_cube(scene)
+    _remove_factory_cube(scene, objects=[args.body_object, args.container, args.goal] + args.predator,
+                         collections=[n for n in (args.obstacles, args.predator_collection) if n])
     try:
         bpy.ops.shoal.bake_school(**kw)
     except (TypeError, ValueError) as exc:  # a value the operator's properties cannot take

@@ -454,6 +454,23 @@ def test_a_render_frame_outside_the_bake_is_refused_before_baking(cli, scene, tm
     assert not out.exists() and not png.exists() and "baking" not in r.stdout
 
 
+@pytest.mark.parametrize("args", [["--body-object", "Cube"], ["--container", "Cube"]])
+def test_the_factory_cube_named_on_the_command_line_is_kept(cli, tmp_path, args):
+    """A new scene's default cube is dropped before the bake (it would sit in the school),
+    unless the command line names it: it was dropped first, and then not found."""
+    out = tmp_path / "cube.blend"
+    r = helpers.run_blender(cli, ["--fish", 3, "--frames", "1-3"] + args + ["--output", out])
+    assert r.returncode == 0, r.stdout + r.stderr
+    bpy.ops.wm.open_mainfile(filepath=str(out))
+    s = bpy.context.scene.shoal
+    assert "Cube" in bpy.data.objects and len(helpers.fish_objects()) == 3
+    assert (s.body_object if args[0] == "--body-object" else s.container_object).name == "Cube"
+    r = helpers.run_blender(cli, BAKE + ["--output", out])  # not named: dropped
+    assert r.returncode == 0, r.stdout + r.stderr
+    bpy.ops.wm.open_mainfile(filepath=str(out))
+    assert "Cube" not in bpy.data.objects
+
+
 def test_a_body_object_from_the_command_line(cli, tmp_path):
     blend, out = tmp_path / "body.blend", tmp_path / "baked.blend"
     bpy.ops.wm.read_homefile(use_empty=True)
