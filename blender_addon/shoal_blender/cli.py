@@ -39,6 +39,7 @@ never a traceback: the status is the script's own, with or without ``--python-ex
 
 import argparse
 import importlib
+import importlib.util
 import math
 import os
 import re
@@ -363,6 +364,21 @@ def _package_of_operator():
     return importlib.import_module(module.rpartition(".")[0])
 
 
+def _import_folder(folder, name="shoal_blender"):
+    """The add-on package in ``folder``, imported as ``name`` whatever the folder is called (an
+    unzipped ``shoal_blender-0.1.0-ext-py311``, say, is no module name)."""
+    spec = importlib.util.spec_from_file_location(name, os.path.join(folder, "__init__.py"),
+                                                  submodule_search_locations=[folder])
+    package = importlib.util.module_from_spec(spec)
+    sys.modules[name] = package
+    try:
+        spec.loader.exec_module(package)
+    except BaseException:
+        del sys.modules[name]
+        raise
+    return package
+
+
 def ensure_addon(cleanup):
     """The add-on's package, enabled: already enabled, else installed (classic or extension),
     else the package this script sits in. CliError(3) if the core does not load. What it
@@ -381,8 +397,7 @@ def ensure_addon(cleanup):
         else:
             here = os.path.dirname(os.path.abspath(__file__))
             if os.path.isfile(os.path.join(here, "__init__.py")):
-                sys.path.insert(0, os.path.dirname(here))
-                package = importlib.import_module(os.path.basename(here))
+                package = _import_folder(here)
                 cleanup.append(package.unregister)
                 package.register()
     if not hasattr(bpy.types, "SHOAL_OT_bake_school"):

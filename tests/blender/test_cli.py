@@ -262,12 +262,20 @@ def test_render_format_follows_the_extension(cli, name, magic, tmp_path):
     assert any(head.startswith(m) for m in magic), head
 
 
-def test_runs_and_exits_from_an_unzipped_add_on(cli, zip_path, tmp_path):
+@pytest.mark.parametrize("named", ["shoal_blender", "after the zip"])
+def test_runs_and_exits_from_an_unzipped_add_on(cli, zip_path, tmp_path, named):
     """cli.py of an unzipped copy, with nothing installed: it registers the add-on itself,
-    and must unregister it again (the bpy module 4.5 hung at exit, 4.2 crashed)."""
-    folder = tmp_path / "unzipped" / "shoal_blender"
+    and must unregister it again (the bpy module 4.5 hung at exit, 4.2 crashed). Its folder
+    may have any name: unzipped into shoal_blender-0.1.0-ext-py311, it was "No module named
+    'shoal_blender-0'"."""
+    name = "shoal_blender" if named == "shoal_blender" else os.path.basename(zip_path)[:-len(".zip")]
+    folder = tmp_path / "unzipped" / name
     with zipfile.ZipFile(zip_path) as zf:  # an extension's files are at the zip's top
-        zf.extractall(folder if helpers.is_extension_zip(zip_path) else folder.parent)
+        if helpers.is_extension_zip(zip_path):
+            zf.extractall(folder)
+        else:
+            zf.extractall(tmp_path / "classic")
+            os.renames(tmp_path / "classic" / "shoal_blender", folder)
     script = str(folder / "cli.py")
     env = {}
     for var in ("BLENDER_USER_CONFIG", "BLENDER_USER_SCRIPTS", "BLENDER_USER_EXTENSIONS"):
