@@ -26,7 +26,8 @@ COLLECTION``, ``--goal OBJECT`` (a curve: a path; else a point). ``--preset NAME
 one of the core's presets. ``--metrics out.json`` and ``--plot out.png`` write the school's
 metrics over time.
 
-``--render`` writes the format its extension names (.png, .jpg, .exr, .tif, .webp, ...).
+``--render`` writes the format its extension names (.png, .jpg, .exr, .tif, .webp, ...);
+``--output`` must end in .blend.
 
 Every value given is checked before the bake (numbers finite and in their parameter's range,
 frames from 0, every output path writable). Exit status: 0 done; 1 the bake, save or render
@@ -169,6 +170,12 @@ def _image_path(text):
     return text
 
 
+def _blend_path(text):
+    if os.path.splitext(text)[1].lower() != ".blend":  # Blender would save a .blend by that name
+        raise argparse.ArgumentTypeError("%s: the file name must end in .blend" % text)
+    return text
+
+
 def build_parser():
     p = _Parser(prog="cli.py", add_help=True,
                 description="Bake a fish school into armatures (blender -b -P cli.py -- ...)")
@@ -217,7 +224,8 @@ def build_parser():
                    help="write the school's metrics over time here as JSON")
     p.add_argument("--plot", metavar="OUT.png",
                    help="draw the school's metrics over time to this PNG (needs matplotlib)")
-    p.add_argument("--output", metavar="OUT.blend", help="save the baked scene here")
+    p.add_argument("--output", type=_blend_path, metavar="OUT.blend",
+                   help="save the baked scene here (a .blend)")
     p.add_argument("--compress", action="store_true",
                    help="save --output compressed: about a fifth of the size (10,000 fish x 60 "
                    "frames: 190 MB, not 940 MB), a few seconds more")

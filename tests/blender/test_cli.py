@@ -162,6 +162,15 @@ def test_bad_values_exit_2_before_baking(cli, args, says, tmp_path):
     assert "shoal: baked" not in r.stdout and not out.exists()
 
 
+@pytest.mark.parametrize("name", ["school.png", "school"])
+def test_an_output_that_is_no_blend_exits_2_before_baking(cli, tmp_path, name):
+    """--output x.png wrote a .blend named x.png."""
+    out = tmp_path / name
+    r = helpers.run_blender(cli, BAKE + ["--output", out], python_exit_code=False)
+    assert_failed(r, 2, "--output: %s: the file name must end in .blend" % out)
+    assert "shoal: baked" not in r.stdout and list(tmp_path.iterdir()) == []
+
+
 def test_threads_given_bake_the_same_school(cli, tmp_path):
     out = [tmp_path / ("t%d.blend" % n) for n in (1, 2)]
     for n, path in zip((1, 2), out):
@@ -218,7 +227,7 @@ def test_negative_values_reach_their_option(cli, tmp_path):
     ("--render", "/proc/x.png", "--render: cannot write /proc/x.png"),
     ("--metrics", "/proc/m/x.json", "--metrics: cannot make the folder /proc/m"),
     ("--output", "FILE/x.blend", "is not a folder"),
-    ("--output", "TMP", "is a folder"),
+    ("--metrics", "TMP", "is a folder"),  # (--output must end in .blend)
 ])
 def test_unwritable_outputs_exit_2_before_baking(cli, option, path, says, tmp_path):
     (tmp_path / "FILE").write_text("a file, not a folder")
