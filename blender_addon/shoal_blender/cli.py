@@ -177,7 +177,7 @@ def _blend_path(text):
 
 
 def build_parser():
-    p = _Parser(prog="cli.py", add_help=True,
+    p = _Parser(prog="cli.py", add_help=True, allow_abbrev=False,  # --frame is no --frames
                 description="Bake a fish school into armatures (blender -b -P cli.py -- ...)")
     p.add_argument("--fish", type=_whole(), help="number of fish")
     p.add_argument("--frames", type=_frames, metavar="START-END", help="frame range, e.g. 1-240")
@@ -558,6 +558,9 @@ def run(args, cleanup):
         if name not in known or name == "boundary" or name in properties.VECTOR_NAMES:
             raise CliError(EXIT_USAGE, "--param %s: not a numeric parameter of shoal.SchoolParams"
                            % name)
+        if name in options:  # --param count=7 beside --fish 5: which was meant?
+            raise CliError(EXIT_USAGE, "--param %s=%s and %s %s both set %s: give one of them"
+                           % (name, value, options[name], kw[name], name))
         kw[name] = value
         options[name] = "--param %s" % name
     check_ranges(kw, options, properties, scene.shoal)
@@ -575,6 +578,9 @@ def run(args, cleanup):
         if not first <= args.render_frame <= last:
             raise CliError(EXIT_USAGE, "--render-frame %d: outside the baked frames %d-%d"
                            % (args.render_frame, first, last))
+    if not (args.output or args.render):
+        print("shoal: note: neither --output nor --render given: the bake is not saved "
+              "(--output OUT.blend saves it)", file=sys.stderr, flush=True)
     _remove_factory_cube(scene, objects=[args.body_object, args.container, args.goal] + args.predator,
                          collections=[n for n in (args.obstacles, args.predator_collection) if n])
     try:

@@ -142,7 +142,7 @@ BAKE = ["--fish", 3, "--frames", "1-3", "--body", "none"]
     (["--fish", 99999999999], "--fish: wants a whole number from 1 to 1000000, got 99999999999"),
     (["--seed", 99999999999], "--seed: wants a whole number from 0 to 2147483647"),
     (["--swimming-number", "nan"], "--swimming-number: wants a finite number"),
-    (["--param", "count=2.5"], "--param count: wants a whole number, got 2.5"),
+    (["--param", "seed=2.5"], "--param seed: wants a whole number, got 2.5"),
     (["--param", "spacing=inf"], "--param spacing: wants a finite number"),
     (["--param", "spacing=-1"], "--param spacing: wants a number from 0 to 1000"),
     (["--warmup", 4000], "--warmup: wants a number from 0 to 3600"),
@@ -154,6 +154,10 @@ BAKE = ["--fish", 3, "--frames", "1-3", "--body", "none"]
     (["--resolution", "100000x10"], "--resolution: wants a width and height from 4 to"),
     (["--render", "still.gif"], "--render: still.gif: the file name must end in one of"),
     (["--render", "still"], "--render: still: the file name must end in one of"),
+    # Abbreviations were taken silently; --param count beside --fish silently won.
+    (["--frame", "1-5"], "unrecognized arguments: --frame 1-5"),
+    (["--out", "x.blend"], "unrecognized arguments: --out x.blend"),
+    (["--param", "count=7"], "--param count=7 and --fish 3 both set count: give one of them"),
 ])
 def test_bad_values_exit_2_before_baking(cli, args, says, tmp_path):
     out = tmp_path / "never.blend"
@@ -169,6 +173,18 @@ def test_an_output_that_is_no_blend_exits_2_before_baking(cli, tmp_path, name):
     r = helpers.run_blender(cli, BAKE + ["--output", out], python_exit_code=False)
     assert_failed(r, 2, "--output: %s: the file name must end in .blend" % out)
     assert "shoal: baked" not in r.stdout and list(tmp_path.iterdir()) == []
+
+
+def test_a_bake_saved_nowhere_is_said_once(cli, tmp_path):
+    """Neither --output nor --render: the bake is done and thrown away; a note says so (not an
+    error: exit 0), and none when there is an output."""
+    notes = lambda r: [l for l in r.stderr.splitlines() if l.startswith("shoal: note:")]
+    r = helpers.run_blender(cli, BAKE, python_exit_code=False)
+    assert r.returncode == 0 and errors(r) == [], r.stdout + r.stderr
+    assert notes(r) == ["shoal: note: neither --output nor --render given: the bake is not saved "
+                        "(--output OUT.blend saves it)"], r.stderr
+    r = helpers.run_blender(cli, BAKE + ["--output", tmp_path / "kept.blend"])
+    assert r.returncode == 0 and notes(r) == [], r.stdout + r.stderr
 
 
 def test_threads_given_bake_the_same_school(cli, tmp_path):
