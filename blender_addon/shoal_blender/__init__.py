@@ -28,6 +28,7 @@ def register():
 
     if compat.load_core() is None:
         message = compat.core_error()
+        # (cli.py holds this line back: it says the same as its own error line.)
         print("shoal_blender: the add-on is not usable: %s" % message, file=sys.stderr, flush=True)
         from . import unavailable
 

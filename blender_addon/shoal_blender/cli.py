@@ -39,8 +39,10 @@ never a traceback: the status is the script's own, with or without ``--python-ex
 """
 
 import argparse
+import contextlib
 import importlib
 import importlib.util
+import io
 import math
 import os
 import re
@@ -387,6 +389,25 @@ def _import_folder(folder, name="shoal_blender"):
     return package
 
 
+#: How the add-on's register() begins the line saying why its core does not load (__init__.py).
+_UNUSABLE = "shoal_blender: the add-on is not usable: "
+
+
+@contextlib.contextmanager
+def _unusable_said_once():
+    """Hold back the line register() prints when the core does not load: the command line says
+    the same as its one ``shoal: error:`` line. Whatever else enabling prints goes through."""
+    real, held = sys.stderr, io.StringIO()
+    sys.stderr = held
+    try:
+        yield
+    finally:
+        sys.stderr = real
+        real.write("".join(line for line in held.getvalue().splitlines(True)
+                           if not line.startswith(_UNUSABLE)))
+        real.flush()
+
+
 def ensure_addon(cleanup):
     """The add-on's package, enabled: already enabled, else installed (classic or extension),
     else the package this script sits in. CliError(3) if the core does not load. What it
@@ -398,7 +419,8 @@ def ensure_addon(cleanup):
         names = [m.__name__ for m in addon_utils.modules()
                  if m.__name__ == "shoal_blender" or m.__name__.endswith(".shoal_blender")]
         for name in names:
-            addon_utils.enable(name, default_set=False)
+            with _unusable_said_once():
+                addon_utils.enable(name, default_set=False)
             if name in sys.modules:
                 cleanup.append(lambda name=name: addon_utils.disable(name, default_set=False))
                 break
@@ -407,7 +429,8 @@ def ensure_addon(cleanup):
             if os.path.isfile(os.path.join(here, "__init__.py")):
                 package = _import_folder(here)
                 cleanup.append(package.unregister)
-                package.register()
+                with _unusable_said_once():
+                    package.register()
     if not hasattr(bpy.types, "SHOAL_OT_bake_school"):
         reason = "the shoal_blender add-on is not installed in this Blender"
         for name, module in list(sys.modules.items()):

@@ -132,6 +132,7 @@ def test_broken_core_says_why_instead_of_a_traceback(zip_path, tmp_path, mode):
     assert r.returncode == 3, r.stdout + r.stderr
     assert len(errors) == 1, r.stderr
     assert "CPython" in errors[0] or "compiled module" in errors[0], errors
+    assert r.stderr.count("It needs the shoal_blender zip built for") == 1, r.stderr  # said once
 
 
 @pytest.mark.last
