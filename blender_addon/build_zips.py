@@ -4,20 +4,28 @@
     python3 blender_addon/build_zips.py --core PATH/_core.cpython-311-x86_64-linux-gnu.so \\
         [--core PATH/_core.cpython-314-x86_64-linux-gnu.so ...] [--out dist] [--kind both]
 
-For every compiled module given (one per Python version, e.g. 3.11, 3.13, 3.14) it writes:
+The compiled core is shoal._core built for the Python of the Blender the zip is for: after
+``pip install .`` with that Python, ``python3 -c "import shoal._core as c; print(c.__file__)"``
+prints where it is (a CMake build leaves it in BUILD/python/shoal/). For every compiled module
+given (one per Python version) it writes those of these zips that some Blender can run:
 
-  dist/shoal_blender-<ver>-addon-py311.zip   classic add-on (bl_info) for Blender 3.4 - 4.1:
-                                             a folder shoal_blender/, installed with
-                                             bpy.ops.preferences.addon_install + addon_utils.enable
-  dist/shoal_blender-<ver>-ext-py311.zip     extension (blender_manifest.toml) for 4.2 and later,
-                                             installed with `blender --command extension
-                                             install-file -r user_default -e ZIP`
+  dist/shoal_blender-<ver>-addon-py311.zip   classic add-on (bl_info) for Blender 3.4 - 4.1,
+                                             whose Pythons are 3.10 (official 3.4 - 4.0) and
+                                             3.11 (official 4.1, Debian's 3.4.1): made for
+                                             those two only. A folder shoal_blender/, installed
+                                             with bpy.ops.preferences.addon_install +
+                                             addon_utils.enable
+  dist/shoal_blender-<ver>-ext-py311.zip     extension (blender_manifest.toml) for 4.2 and later:
+                                             for CPython 3.11, Blender 4.2 - 5.0; for 3.13 and
+                                             3.14, 5.1 and later. Installed with `blender
+                                             --command extension install-file -r user_default
+                                             -e ZIP`
 
 Each zip holds the add-on's sources (blender_addon/shoal_blender), the core's Python package
 (python/shoal/*.py) as the subpackage shoal_blender/shoal, and that one compiled module. The
-extension's manifest gets the Blender versions whose official builds run that Python
-(3.11: 4.2 up to 5.1; 3.13 and later: from 5.1), so Blender itself refuses a mismatched zip.
-Prints each zip's path. Needs nothing but the standard library.
+extension's manifest gets those Blender versions (blender_version_max is the first version it
+is not for), so Blender itself refuses a mismatched zip. Prints each zip's path. Needs nothing
+but the standard library.
 """
 
 import argparse
@@ -34,6 +42,8 @@ CORE_SRC = os.path.join(REPO, "python", "shoal")
 PACKAGE = "shoal_blender"
 MANIFEST = "blender_manifest.toml"
 
+# The Pythons of the Blenders that install classic add-ons (3.4 - 4.1): no classic zip for another.
+CLASSIC_PYTHONS = ((3, 10), (3, 11))
 # Blender versions (official builds) per Python: (min, max exclusive or None).
 EXTENSION_RANGES = {
     (3, 11): ("4.2.0", "5.1.0"),
@@ -111,7 +121,10 @@ def build(core_path, out_dir, kind):
         raise SystemExit("build_zips: %s has no __init__.py" % CORE_SRC)
     made = []
     layouts = []
-    if kind in ("both", "addon"):
+    if kind == "addon" and python not in CLASSIC_PYTHONS:
+        raise SystemExit("build_zips: no Blender that installs classic add-ons (3.4 - 4.1) runs "
+                         "Python %d.%d: make the extension (--kind ext)" % python)
+    if kind in ("both", "addon") and python in CLASSIC_PYTHONS:
         layouts.append(("addon", PACKAGE + "/", (MANIFEST,)))
     if kind in ("both", "ext"):
         layouts.append(("ext", "", ()))

@@ -1,9 +1,9 @@
 """Bake a fish school from the command line, in background mode.
 
     blender -b [scene.blend] -P <path>/cli.py -- --fish N --frames START-END --fps FPS \\
-        --seed S --length METRES --swimming-number SW [--body mesh|cone|none] \\
-        [--preset NAME] [--obstacles COLLECTION] [--container OBJECT] [--predator OBJECT ...] \\
-        [--goal OBJECT] [--metrics out.json] [--plot out.png] \\
+        --seed S --length METRES --swimming-number SW [--body mesh|cone|none|object] \\
+        [--body-object OBJECT] [--preset NAME] [--obstacles COLLECTION] [--container OBJECT] \\
+        [--predator OBJECT ...] [--goal OBJECT] [--metrics out.json] [--plot out.png] \\
         [--output out.blend [--compress]] [--render still.png]
 
 Under the bpy module: ``python <path>/cli.py --fish N ...`` (a ``--`` first is allowed). In

@@ -11,6 +11,7 @@ Objects and collections are given to the operator by name (operators cannot hold
 separated by commas); an empty string given means none. ``preset="milling"`` starts from
 ``shoal.preset("milling")`` instead of the scene's settings for every parameter not given (the
 school's count, seed, body length, container and spawn point stay the scene's).
+``spawn_center`` given without ``spawn`` sets Spawn to Custom (the school spawns there).
 """
 
 import json

@@ -1,5 +1,6 @@
 """Installing from the zip, what enabling registers, what a broken core says, and disabling."""
 
+import importlib.util
 import os
 import re
 import sys
@@ -26,6 +27,32 @@ def test_zip_matches_this_python(zip_path):
     assert prefix + "shoal/__init__.py" in names
     cores = [n for n in names if re.match(re.escape(prefix) + r"shoal/_core\..*\.so$", n)]
     assert cores == [prefix + "shoal/_core.cpython-%d%d-x86_64-linux-gnu.so" % sys.version_info[:2]]
+
+
+def test_zips_are_made_for_the_blenders_that_run_them(tmp_path):
+    """Per compiled module, the zips some Blender can run: no classic add-on for CPython 3.14
+    (the Blenders that install classic add-ons, 3.4 - 4.1, run 3.10 and 3.11), and each
+    extension's manifest gives the Blenders whose Python it fits (the max: the first it is not
+    for)."""
+    path = os.path.join(os.path.dirname(os.path.dirname(HERE)), "blender_addon", "build_zips.py")
+    spec = importlib.util.spec_from_file_location("build_zips", path)
+    build_zips = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(build_zips)
+    made = {}
+    for tag in ("311", "314"):
+        core = tmp_path / ("_core.cpython-%s-x86_64-linux-gnu.so" % tag)
+        core.write_bytes(b"")  # build_zips reads the Python from the name only
+        made[tag] = [os.path.basename(p) for p in build_zips.build(str(core), str(tmp_path / "dist"), "both")]
+    version = build_zips.addon_version()
+    assert made == {"311": ["shoal_blender-%s-addon-py311.zip" % version, "shoal_blender-%s-ext-py311.zip" % version],
+                    "314": ["shoal_blender-%s-ext-py314.zip" % version]}
+    for tag, lines in (("311", ['blender_version_min = "4.2.0"', 'blender_version_max = "5.1.0"']),
+                       ("314", ['blender_version_min = "5.1.0"'])):
+        with zipfile.ZipFile(tmp_path / "dist" / ("shoal_blender-%s-ext-py%s.zip" % (version, tag))) as zf:
+            manifest = zf.read("blender_manifest.toml").decode()
+        assert [l for l in manifest.splitlines() if l.startswith("blender_version_")] == lines, manifest
+    with pytest.raises(SystemExit, match="no Blender that installs classic add-ons"):
+        build_zips.build(str(tmp_path / "_core.cpython-314-x86_64-linux-gnu.so"), str(tmp_path / "x"), "addon")
 
 
 def test_installed_into_the_clean_user_configuration(addon):
