@@ -158,9 +158,11 @@ def check_body_object(obj, depsgraph, width=None, depth=None):
     for label, name, extent, declared in (("wide", "body_width", size[1], width),
                                           ("deep", "body_depth", size[2], depth)):
         if declared is not None and extent / size[0] >= BODY_SIZE_SLACK * declared:
-            warnings.append("the body object '%s' is %.2g body lengths %s (its bounding box), but the fish are "
+            lengths = "%.2g" % (extent / size[0])
+            lengths += " body length" if lengths == "1" else " body lengths"
+            warnings.append("the body object '%s' is %s %s (its bounding box), but the fish are "
                             "kept apart as bodies %.2g %s (%s): theirs may pass through each other; set %s "
-                            "to the body's, fins left out" % (obj.name, extent / size[0], label, declared, label,
+                            "to the body's, fins left out" % (obj.name, lengths, label, declared, label,
                                                                name, name))
     return warnings
 

@@ -52,6 +52,11 @@ def preset_values(name, keep):
     return out
 
 
+def _one_line(doc):
+    """A docstring as a tooltip: Blender shows its newlines and indentation as they are."""
+    return " ".join(doc.split())
+
+
 def split_names(text):
     """Object names from a comma-separated string."""
     return tuple(n.strip() for n in text.split(",") if n.strip())
@@ -343,6 +348,8 @@ class SHOAL_OT_apply_preset(bpy.types.Operator):
     """Set the school's behaviour from one of the core's presets (keeps the number of fish, the
     seed, the body length and the container)"""
 
+    bl_description = _one_line(__doc__)
+
     bl_idname = "shoal.apply_preset"
     bl_label = "Apply Preset"
     bl_options = {'REGISTER', 'UNDO'}
@@ -467,6 +474,8 @@ class SHOAL_OT_save_metrics_plot(_SaveMetrics, bpy.types.Operator):
     """Draw the baked school's metrics over time (polarization, milling, nearest neighbour,
     speed, tail beat) to a PNG, next to the .blend or where chosen"""
 
+    bl_description = _one_line(__doc__)
+
     bl_idname = "shoal.save_metrics_plot"
     bl_label = "Save Metrics Plot"
     extension = "png"
@@ -479,6 +488,8 @@ class SHOAL_OT_save_metrics_plot(_SaveMetrics, bpy.types.Operator):
 class SHOAL_OT_save_metrics_json(_SaveMetrics, bpy.types.Operator):
     """Write the baked school's metrics over time to a JSON file, next to the .blend or where
     chosen"""
+
+    bl_description = _one_line(__doc__)
 
     bl_idname = "shoal.save_metrics_json"
     bl_label = "Save Metrics JSON"

@@ -81,8 +81,13 @@ def core_fields():
     return fields
 
 
+#: Words a label keeps in lower case after its first ("Field of View", not "Field Of View").
+_MINOR_WORDS = {"a", "an", "and", "at", "by", "for", "in", "of", "on", "or", "per", "the", "to"}
+
+
 def _label(field):
-    label = field.name.replace("_", " ").title()
+    words = field.name.split("_")
+    label = " ".join(w if k and w in _MINOR_WORDS else w.capitalize() for k, w in enumerate(words))
     if field.unit not in _NO_SUFFIX and field.unit not in _SUBTYPES:
         label += " (%s)" % field.unit
     return label
@@ -100,9 +105,9 @@ def _description(field):
         if field.max > INT32_MAX:
             text += " (Blender's integer properties end there; the core takes up to %d)" % field.max
         return text
-    if field.unit == "rad":  # an ANGLE property: Blender shows it in degrees
-        return "%s. Range %g - %g degrees" % (doc.rstrip("."), round(np.degrees(field.min), 3),
-                                              round(np.degrees(field.max), 3))
+    if field.unit == "rad":  # an ANGLE property: Blender shows it in degrees, to a tenth here
+        return "%s. Range %g - %g degrees" % (doc.rstrip("."), round(np.degrees(field.min), 1),
+                                              round(np.degrees(field.max), 1))
     unit = " %s" % field.unit if field.unit not in _NO_SUFFIX else ""
     return "%s. Range %g - %g%s" % (doc.rstrip("."), field.min, field.max, unit)
 

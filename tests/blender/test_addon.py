@@ -105,7 +105,7 @@ def test_properties_mirror_school_params(addon, core):
             assert "(%s)" % unit in prop.name, (name, prop.name)
         # The range the tooltip gives is the one the property takes, in the units it shows.
         if unit == "rad":
-            assert "Range %g - %g degrees" % (round(np.degrees(row["min"]), 3), round(np.degrees(row["max"]), 3)) \
+            assert "Range %g - %g degrees" % (round(np.degrees(row["min"]), 1), round(np.degrees(row["max"]), 1)) \
                 in prop.description, prop.description
         elif row["type"] != "real":
             assert "Range %d - %d" % (row["min"], min(row["max"], 2**31 - 1)) in prop.description, prop.description
@@ -118,6 +118,22 @@ def test_properties_mirror_school_params(addon, core):
     for name in ("boundary_center", "spawn_center"):
         prop = settings_rna.properties[name]
         assert (prop.hard_min, prop.hard_max) == (-core.MAX_COORDINATE, core.MAX_COORDINATE), name
+
+
+def test_interface_text_reads_as_it_should(addon):
+    """Tooltips on one line (a class's two-line docstring showed its newline and indentation),
+    labels in title case with "of" small, angles to a tenth of a degree (180.482 was shown)."""
+    ops = [getattr(bpy.ops.shoal, n).get_rna_type() for n in dir(bpy.ops.shoal)]
+    assert {"SHOAL_OT_apply_preset", "SHOAL_OT_save_metrics_plot", "SHOAL_OT_save_metrics_json"} <= \
+        {o.identifier for o in ops}
+    settings = bpy.types.Scene.bl_rna.properties["shoal"].fixed_type.bl_rna
+    texts = [(o.identifier, o.description) for o in ops]
+    texts += [(o.identifier + "." + p.identifier, p.description) for o in ops for p in o.properties]
+    texts += [(p.identifier, p.description) for p in settings.properties]
+    assert [(n, t) for n, t in texts if "\n" in t or "  " in t] == []
+    assert settings.properties["field_of_view"].name.startswith("Field of View")
+    assert "Range 0 - 180.5 degrees" in settings.properties["heading_spread"].description
+    assert "Range 0 - 80.2 degrees" in settings.properties["max_pitch"].description
 
 
 def _broken_zip(zip_path, tmp_path, mode):

@@ -199,6 +199,10 @@ def test_a_custom_body_deeper_than_the_fish_are_kept_apart_by_is_said(core, scen
     request.params["body_width"] = 0.05  # the box is 0.1 wide: twice that
     (warning,) = bake_module.validate(request)
     assert "0.1 body lengths wide" in warning and "bodies 0.05 wide (body_width)" in warning, warning
+    square = helpers.mesh_object("Ray", [((-0.5, -0.5, -0.05), (0.5, 0.5, 0.05))])  # as wide as long
+    request = bake_module.BakeRequest({"count": 2}, 1, 3, 24.0, body='OBJECT', body_object=square.name)
+    (warning,) = bake_module.validate(request)
+    assert "'Ray' is 1 body length wide" in warning, warning
 
 
 def test_save_reopen_bake_again_clear(core, scene, tmp_path):
