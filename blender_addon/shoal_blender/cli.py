@@ -509,6 +509,7 @@ def _bake_error(message, options):
 
 def _operator_message(exc):
     text = " ".join(str(exc).split())
+    text = re.sub(r"^Operator bpy\.ops\.\S+\.poll\(\) ", "", text)  # the reason poll() gave
     for prefix in ("Error:", "Shoal:"):
         text = text[len(prefix):].strip() if text.startswith(prefix) else text
     return text

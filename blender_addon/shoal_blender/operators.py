@@ -301,7 +301,16 @@ def _execute_bake(self, context):
 
 
 def _poll_object_mode(cls, context):
-    return context.scene is not None and context.mode == 'OBJECT'
+    """Object Mode only; else say so (``poll_message_set``, Blender 3.0 on): the UI greys the
+    button with this as the reason, and a script's RuntimeError ends with it, not with
+    Blender's generic "poll() failed, context is incorrect"."""
+    if context.scene is None:
+        cls.poll_message_set("%s needs a scene" % cls.bl_label)
+        return False
+    if context.mode != 'OBJECT':
+        cls.poll_message_set("%s needs Object Mode (the scene is in %s)" % (cls.bl_label, context.mode))
+        return False
+    return True
 
 
 SHOAL_OT_bake_school = type("SHOAL_OT_bake_school", (bpy.types.Operator,), {

@@ -150,6 +150,24 @@ def test_execute_reports_error_and_returns_cancelled(scene):
     assert helpers.snapshot() == before
 
 
+def test_edit_mode_says_object_mode_is_needed(scene):
+    """In Edit Mode the bake and clear buttons say why they cannot run (bake.py's own message
+    was never reached: poll failed first, with Blender's "context is incorrect")."""
+    obj = helpers.mesh_object("Rock", [((-1, -1, -1), (1, 1, 1))])
+    bpy.context.view_layer.objects.active = obj
+    bpy.ops.object.mode_set(mode='EDIT')
+    try:
+        before = helpers.snapshot()
+        for op, label in ((bpy.ops.shoal.bake_school, "Bake School"),
+                          (bpy.ops.shoal.clear_school, "Clear School")):
+            with pytest.raises(RuntimeError) as err:
+                op()
+            assert "%s needs Object Mode (the scene is in EDIT_MESH)" % label in str(err.value), str(err.value)
+        assert helpers.snapshot() == before
+    finally:
+        bpy.ops.object.mode_set(mode='OBJECT')
+
+
 def test_clear_of_an_unknown_school_is_cancelled(scene):
     assert bpy.ops.shoal.clear_school(school_name="Nothing") == {'CANCELLED'}
 
