@@ -519,13 +519,13 @@ def _build(context, request, arrays, made, prog, materials=None):
     return {
         "school": name, "collection": collection.name, "fish": count, "frames": frames_n,
         "keys": count * len(layout) * frames_n, "curves": count * len(layout),
-        "renamed": _names_taken(name, collection, fish, fish_names),
+        "renamed": _names_taken(name, collection, fish, fish_names, [c.action for c in pending]),
     }
 
 
-def _names_taken(name, collection, fish, fish_names):
-    """Warnings for the names Blender had to change: a collection or objects of the user's
-    already had them."""
+def _names_taken(name, collection, fish, fish_names, fish_actions):
+    """Warnings for the names Blender had to change: a collection, objects or Actions of the
+    user's already had them."""
     notes = []
     if collection.name != name:
         notes.append("a collection of yours is named '%s': the school's collection is '%s'"
@@ -535,6 +535,11 @@ def _names_taken(name, collection, fish, fish_names):
         notes.append("%d of the fish's names were taken by objects of yours: those fish are "
                      "named %s" % (len(taken), ", ".join("'%s'" % n for n in taken[:3])
                                    + (", ..." if len(taken) > 3 else "")))
+    taken = [act.name for act, obj in zip(fish_actions, fish) if act.name != "%s_action" % obj.name]
+    if taken:
+        notes.append("%d of the fish's Action names were taken by Actions of yours: those fish's "
+                     "Actions are named %s" % (len(taken), ", ".join("'%s'" % n for n in taken[:3])
+                                               + (", ..." if len(taken) > 3 else "")))
     return notes
 
 

@@ -358,18 +358,24 @@ def test_baking_again_keeps_the_bodies_materials_and_what_refers_to_the_fish(add
 
 
 def test_names_taken_by_yours_are_said(addon, scene, monkeypatch):
-    """A collection or object of yours with a name the school wanted: Blender gives the school's
-    another, and a warning says which."""
+    """A collection, object or Action of yours with a name the school wanted: Blender gives the
+    school's another, and a warning says which."""
     warnings = helpers.recorded_warnings(addon, monkeypatch)
     helpers.new_collection("Herring")
     helpers.empty_object("Herring_001")
+    mine = bpy.data.actions.new("Herring_002_action")
+    mine.use_fake_user = True
     bake(count=3, frame_end=6, school_name="Herring", body='NONE')
     coll = next(c for c in bpy.data.collections if c.get("shoal_school") == "Herring")
     assert coll.name == "Herring.001"
     assert sorted(o.name for o in coll.objects) == ["Herring_000", "Herring_001.001", "Herring_002"]
+    assert bpy.data.objects["Herring_002"].animation_data.action.name == "Herring_002_action.001"
     assert warnings[-1] == [
         "a collection of yours is named 'Herring': the school's collection is 'Herring.001'",
-        "1 of the fish's names were taken by objects of yours: those fish are named 'Herring_001.001'"]
+        "1 of the fish's names were taken by objects of yours: those fish are named 'Herring_001.001'",
+        "1 of the fish's Action names were taken by Actions of yours: those fish's Actions are "
+        "named 'Herring_002_action.001'"]
+    assert mine.name == "Herring_002_action" and mine.get("shoal_school") is None
 
 
 def test_scene_frame_range_and_rate_by_default(core, scene):
