@@ -48,8 +48,11 @@ declare -A BPY_VENV=([bpy]=$CACHE/bpy-venv [bpy42]=$CACHE/bpy42-venv [bpy45]=$CA
 declare -A BPY_VERSION=([bpy]=${SHOAL_BPY_VERSION:-5.0.1} [bpy42]=${SHOAL_BPY42_VERSION:-4.2.23}
                         [bpy45]=${SHOAL_BPY45_VERSION:-4.5.17})
 SID_MIRROR=${SHOAL_SID_MIRROR:-http://deb.debian.org/debian}
-SID_PACKAGES=(blender python3-dev python3-numpy python3-pytest python3-matplotlib python3-cattr pybind11-dev python3-pybind11
-              cmake g++ make libglm-dev ninja-build)
+# python3-requests: Blender's bundled extensions add-on (bl_pkg) imports it at every start and
+# prints a traceback without it; the blender package only recommends it. A chroot set up before
+# gets it at the next `setup sid` (the package step runs again when this list changes).
+SID_PACKAGES=(blender python3-dev python3-numpy python3-pytest python3-matplotlib python3-cattr python3-requests
+              pybind11-dev python3-pybind11 cmake g++ make libglm-dev ninja-build)
 APT_NOVALID=(-o Acquire::Check-Valid-Until=false)
 # Oldest Blender first (the order of setup, `versions` and the test runs).
 ENVS=(debian bpy42 bpy45 bpy sid)

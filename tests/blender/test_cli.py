@@ -123,7 +123,8 @@ def test_errors_exit_non_zero_with_one_line(cli, args, status, says, tmp_path):
 def assert_failed(r, status, says):
     """Exit ``status``, one ``shoal: error:`` line saying ``says``, no traceback of ours.
     (Blender's own may come first: Debian sid's 5.2.2 prints one at every start, its bundled
-    extensions add-on importing ``requests``, which the package does not depend on.)"""
+    extensions add-on importing ``requests``, which the package does not depend on, in a chroot
+    set up before .ci/blender_envs.sh installed python3-requests.)"""
     assert r.returncode == status, r.stdout + r.stderr
     assert len(errors(r)) == 1 and says in errors(r)[0], r.stderr
     ours = [tb for tb in helpers.tracebacks(r.stdout + r.stderr) if "shoal" in tb]
