@@ -32,10 +32,12 @@ metrics over time.
 Every value given is checked before the bake (numbers finite and in their parameter's range,
 frames from 0, every output path writable). Exit status: 0 done; 1 the bake, save or render
 failed (settings saved in the scene that the core refuses, and a bake too big for the memory the
-job may take, included); 2 bad command line (a
-value out of range, a name the scene does not have, an output that cannot be written); 3 the add-on or its compiled core is not
-usable in this Blender. Every failure prints one line, ``shoal: error: <reason>``, on stderr,
-never a traceback: the status is the script's own, with or without ``--python-exit-code``.
+job may take, included); 2 bad command line (a value out of range, a name the scene does not
+have, an output that cannot be written, an abbreviated option, a parameter given both by its
+own option and by ``--param``); 3 the add-on or its compiled core is not usable in this
+Blender. Every failure prints one line, ``shoal: error: <reason>``, on stderr, never a
+traceback: the status is the script's own, with or without ``--python-exit-code``. A bake with
+neither ``--output`` nor ``--render`` saves nothing: a ``shoal: note:`` line says so.
 """
 
 import argparse
