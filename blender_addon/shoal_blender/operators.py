@@ -20,7 +20,7 @@ import os
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from . import bake, compat, metrics, properties
+from . import bake, compat, metrics, properties, school_record
 
 #: What applying a preset leaves as it is: which fish, how many, and where they live.
 PRESET_KEEPS = ("count", "seed", "body_length", "body_length_spread") + properties.CONTAINER_NAMES \
@@ -56,10 +56,6 @@ def _one_line(doc):
     """A docstring as a tooltip: Blender shows its newlines and indentation as they are."""
     return " ".join(doc.split())
 
-
-def split_names(text):
-    """Object names from a comma-separated string."""
-    return tuple(n.strip() for n in text.split(",") if n.strip())
 
 _SKIP = {'SKIP_SAVE'}  # the panel's scene settings, not the last call's values, are the defaults
 
@@ -116,10 +112,7 @@ _BAKE_OPTIONS = {
 }
 
 #: Operator string property -> the scene setting (a pointer) it stands for.
-_REFERENCES = {
-    "obstacle_collection": "collections", "container_object": "objects",
-    "predator_collection": "collections", "goal_object": "objects",
-}
+_REFERENCES = school_record.REFERENCES
 
 
 def _plain(value):
@@ -177,7 +170,7 @@ def resolve(op, scene):
             pointer = getattr(settings, name)
             refs[name] = pointer.name if pointer is not None else ""
     if given("predator_objects"):
-        predators = split_names(op.predator_objects)
+        predators = school_record.split_names(op.predator_objects)
     else:
         predators = properties.predator_names(settings)
     spawn = op.spawn if given("spawn") else ('CUSTOM' if given("spawn_center") else settings.spawn)
@@ -241,21 +234,8 @@ def apply_updates(scene, updates, body_object):
 
 
 #: The operator's properties that the Adjust Last Operation panel shows after a bake and that
-#: a school's collection records of it (``shoal_settings``, with the frames and body object).
-_RECORDED = properties.PARAM_NAMES + ("warmup", "school_name", "body", "spawn",
-                                      "predator_radius", "store_metrics") + tuple(_REFERENCES)
-
-
-def recorded_settings(request, updates):
-    """What a bake was given, as ``bake_school`` takes it: the scene's settings are one set
-    for every school of the scene, so ``bake_school(**coll["shoal_settings"].to_dict())`` is
-    how one of several schools is baked again as it was."""
-    out = {n: list(updates[n]) if isinstance(updates[n], tuple) else updates[n]
-           for n in _RECORDED}
-    out.update(predator_objects=", ".join(updates["predator_objects"]),
-               body_object=request.body_object, frame_start=int(request.frame_start),
-               frame_end=int(request.frame_end), fps=float(request.fps))
-    return out
+#: a school's collection records of it (school_record).
+_RECORDED = school_record.RECORDED
 
 
 #: What a bake writes back onto the operator for Adjust Last Operation: the values it used.
@@ -276,8 +256,8 @@ def _execute_bake(self, context):
         self.report({'ERROR'}, "Shoal: %s" % exc)
         return {'CANCELLED'}
     apply_updates(scene, updates, request.body_object)
-    bpy.data.collections[summary["collection"]]["shoal_settings"] = recorded_settings(request,
-                                                                                      updates)
+    bpy.data.collections[summary["collection"]][school_record.RECORD] = \
+        school_record.recorded_settings(request, updates)
     # Show the values used in the Adjust Last Operation panel (a redo then bakes them again; what
     # was not given and is not changed there is still taken from the scene, and a preset typed
     # there applies to it: _given).
