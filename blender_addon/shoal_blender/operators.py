@@ -3,7 +3,10 @@
 ``shoal.bake_school`` takes every setting as an optional property. A property given to the call
 overrides the scene's saved setting (``scene.shoal``); the others come from the scene. After a
 successful bake the values used are written back to the scene's settings, so reopening the file
-and baking again gives the same school. On bad input nothing is written anywhere.
+and baking again gives the same school. On bad input nothing is written anywhere. The scene's
+settings are those of its last bake, whichever school that was: ``shoal.load_school_settings``
+sets them to what another baked school's collection records it was baked with
+(``school_record``), so that the next bake gives that school back.
 
 Objects and collections are given to the operator by name (operators cannot hold ID pointers):
 ``obstacle_collection="Rocks"``, ``container_object="Tank"``, ``goal_object="Path"``,
@@ -376,6 +379,47 @@ class SHOAL_MT_presets(bpy.types.Menu):
             layout.operator("shoal.apply_preset", text=label).name = name
 
 
+class SHOAL_OT_load_school_settings(bpy.types.Operator):
+    """Set the panel's settings to those a baked school was baked with (its collection's record
+    of them): Bake School then bakes that school again as it was"""
+
+    bl_description = _one_line(__doc__)
+
+    bl_idname = "shoal.load_school_settings"
+    bl_label = "Load School Settings"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    school_name: StringProperty(name="School", options=_SKIP,
+                                description="Baked school, by its collection's name (default: "
+                                "the scene's setting)")
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene is not None
+
+    def execute(self, context):
+        scene = context.scene
+        given = self.properties.is_property_set("school_name")
+        name = self.school_name if given else scene.shoal.school_name
+        try:
+            coll = school_record.school_collection(name)
+            values, warnings = school_record.settings_of(scene, coll)
+        except ValueError as exc:
+            self.report({'ERROR'}, "Shoal: %s" % exc)
+            return {'CANCELLED'}
+        school_record.apply(scene.shoal, values)
+        self.school_name = coll.name  # shown in Adjust Last Operation
+        for warning in warnings:
+            self.report({'WARNING'}, "Shoal: %s" % warning)
+        settings = scene.shoal
+        self.report({'INFO'}, "Shoal: settings of '%s' loaded (%d fish, frames %d - %d at %.6g fps): "
+                    "Bake School bakes it again%s" % (
+                        coll.name, settings.count, settings.frame_start, settings.frame_end,
+                        properties.scene_fps(scene, settings),
+                        ", but for what the warnings say" if warnings else " as it was"))
+        return {'FINISHED'}
+
+
 class SHOAL_OT_predator_add(bpy.types.Operator):
     """Add the selected objects to the predators (or an empty slot if none is selected)"""
 
@@ -490,8 +534,8 @@ class SHOAL_OT_save_metrics_json(_SaveMetrics, bpy.types.Operator):
 
 
 CLASSES = (SHOAL_OT_bake_school, SHOAL_OT_clear_school, SHOAL_OT_apply_preset, SHOAL_MT_presets,
-           SHOAL_OT_predator_add, SHOAL_OT_predator_remove, SHOAL_OT_save_metrics_plot,
-           SHOAL_OT_save_metrics_json)
+           SHOAL_OT_load_school_settings, SHOAL_OT_predator_add,
+           SHOAL_OT_predator_remove, SHOAL_OT_save_metrics_plot, SHOAL_OT_save_metrics_json)
 
 
 def register():
