@@ -420,6 +420,22 @@ class SHOAL_OT_load_school_settings(bpy.types.Operator):
         return {'FINISHED'}
 
 
+class SHOAL_MT_load_school(bpy.types.Menu):
+    """Set the panel's settings to those one of this file's baked schools was baked with"""
+
+    bl_idname = "SHOAL_MT_load_school"
+    bl_label = "Load School Settings"
+
+    def draw(self, _context):
+        layout = self.layout
+        schools = school_record.school_collections()
+        if not schools:
+            layout.label(text="No baked schools in this file", icon='INFO')
+        for coll in schools:
+            layout.operator("shoal.load_school_settings", text=coll.name,
+                            icon='OUTLINER_COLLECTION').school_name = coll.name
+
+
 class SHOAL_OT_predator_add(bpy.types.Operator):
     """Add the selected objects to the predators (or an empty slot if none is selected)"""
 
@@ -534,7 +550,7 @@ class SHOAL_OT_save_metrics_json(_SaveMetrics, bpy.types.Operator):
 
 
 CLASSES = (SHOAL_OT_bake_school, SHOAL_OT_clear_school, SHOAL_OT_apply_preset, SHOAL_MT_presets,
-           SHOAL_OT_load_school_settings, SHOAL_OT_predator_add,
+           SHOAL_OT_load_school_settings, SHOAL_MT_load_school, SHOAL_OT_predator_add,
            SHOAL_OT_predator_remove, SHOAL_OT_save_metrics_plot, SHOAL_OT_save_metrics_json)
 
 

@@ -34,7 +34,11 @@ class SHOAL_PT_school(bpy.types.Panel):
         layout.use_property_split = True
         layout.use_property_decorate = False
         settings = context.scene.shoal
-        layout.prop(settings, "school_name")
+        row = layout.row(align=True)
+        row.prop(settings, "school_name")
+        # The settings are those of the last bake, whichever school it was: this loads a
+        # school's own (what it was baked with), to bake it again as it was.
+        row.menu("SHOAL_MT_load_school", text="", icon='IMPORT')
         layout.menu("SHOAL_MT_presets", icon='PRESET')
         col = layout.column(align=True)
         col.use_property_split = False  # full names inside the fields: the sidebar is narrow

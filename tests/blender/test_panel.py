@@ -1,6 +1,7 @@
-"""The sidebar panels and the presets menu, drawn into a recording layout (background mode has
-no UI to draw into): every property they show exists, every button runs a registered
-operator, and the presets menu lists the core's presets, each setting the scene from it."""
+"""The sidebar panels and their menus, drawn into a recording layout (background mode has no UI
+to draw into): every property they show exists, every button runs a registered operator, the
+presets menu lists the core's presets, each setting the scene from it, and the menu beside the
+school's name lists the baked schools, each loading that school's settings."""
 
 import bpy
 import pytest
@@ -9,8 +10,17 @@ PANELS = ("SHOAL_PT_school", "SHOAL_PT_frames", "SHOAL_PT_behaviour", "SHOAL_PT_
           "SHOAL_PT_surroundings", "SHOAL_PT_metrics")
 
 
+#: The icons Blender has (a name it does not have fails the draw, in the UI only).
+ICONS = set(bpy.types.UILayout.bl_rna.functions["label"].parameters["icon"].enum_items.keys())
+
+
+def _icon(kw):
+    assert kw.get("icon", 'NONE') in ICONS, kw["icon"]
+
+
 class Layout:
-    """Records what a draw function puts in the layout; any attribute set is accepted."""
+    """Records what a draw function puts in the layout; any attribute set is accepted, and
+    every icon given must be one of Blender's."""
 
     def __init__(self, log):
         self.__dict__["log"] = log
@@ -23,21 +33,25 @@ class Layout:
 
     row = column = box = split = column_flow = grid_flow = _sub
 
-    def prop(self, data, name, **_kw):
+    def prop(self, data, name, **kw):
+        _icon(kw)
         self.log.append(("prop", data, name))
 
-    def operator(self, idname, **_kw):
+    def operator(self, idname, **kw):
+        _icon(kw)
         props = Properties()
         self.log.append(("operator", idname, props))
         return props
 
-    def menu(self, idname, **_kw):
+    def menu(self, idname, **kw):
+        _icon(kw)
         self.log.append(("menu", idname))
 
     def template_list(self, list_type, _list_id, data, prop, active_data, active_prop, **_kw):
         self.log.append(("list", list_type, data, prop, active_data, active_prop))
 
-    def label(self, **_kw):
+    def label(self, **kw):
+        _icon(kw)
         self.log.append(("label",))
 
     def separator(self, **_kw):
@@ -134,4 +148,24 @@ def test_presets_menu_lists_the_cores_presets_and_each_entry_applies_it(core, sc
         assert scene.shoal.alignment == pytest.approx(want["alignment"])
         assert scene.shoal.wander == pytest.approx(want["wander"])
     school = [e for e in draw("SHOAL_PT_school") if e[0] == "menu"]
-    assert school == [("menu", "SHOAL_MT_presets")]
+    assert school == [("menu", "SHOAL_MT_load_school"), ("menu", "SHOAL_MT_presets")]
+
+
+def test_the_menu_beside_the_school_s_name_loads_each_baked_school_s_settings(scene):
+    """Beside the School field (the settings are the last bake's, whichever school it was), a
+    menu of the file's baked schools: each entry loads that school's settings."""
+    log = draw("SHOAL_PT_school")
+    at = log.index(("prop", scene.shoal, "school_name"))
+    assert log[at + 1] == ("menu", "SHOAL_MT_load_school")
+    assert [e[0] for e in draw("SHOAL_MT_load_school")] == ["label"]  # nothing baked yet
+    for name, count in (("Herring", 3), ("Sprat", 2)):
+        assert bpy.ops.shoal.bake_school(school_name=name, count=count, frame_start=1,
+                                         frame_end=4, body='NONE') == {'FINISHED'}
+    log = draw("SHOAL_MT_load_school")
+    check(log)
+    entries = [e for e in log if e[0] == "operator"]
+    assert [e[1] for e in entries] == ["shoal.load_school_settings"] * 2
+    assert [e[2].values for e in entries] == [{"school_name": "Herring"}, {"school_name": "Sprat"}]
+    assert (scene.shoal.school_name, scene.shoal.count) == ("Sprat", 2)
+    assert bpy.ops.shoal.load_school_settings(**entries[0][2].values) == {'FINISHED'}
+    assert (scene.shoal.school_name, scene.shoal.count) == ("Herring", 3)
