@@ -449,21 +449,14 @@ void School::set_state(const float* positions, const float* velocities) {
   lists_.invalidate();
 }
 
-void School::set_obstacles(std::shared_ptr<const TriangleMesh> mesh) {
+void School::set_meshes(std::shared_ptr<const TriangleMesh> obstacles, std::shared_ptr<const TriangleMesh> container,
+                        const char* what) {
   std::vector<float> here(3 * std::size_t(count()));
   write_positions(here.data());
-  const std::string wrong = misplaced(here.data(), mesh.get(), surroundings_.container.get());
-  if (!wrong.empty()) throw std::invalid_argument("obstacles: " + wrong);
-  surroundings_.obstacles = std::move(mesh);
-  field_stale_ = true;
-}
-
-void School::set_container(std::shared_ptr<const TriangleMesh> mesh) {
-  std::vector<float> here(3 * std::size_t(count()));
-  write_positions(here.data());
-  const std::string wrong = misplaced(here.data(), surroundings_.obstacles.get(), mesh.get());
-  if (!wrong.empty()) throw std::invalid_argument("container: " + wrong);
-  surroundings_.container = std::move(mesh);
+  const std::string wrong = misplaced(here.data(), obstacles.get(), container.get());
+  if (!wrong.empty()) throw std::invalid_argument(what + (": " + wrong));
+  surroundings_.obstacles = std::move(obstacles);
+  surroundings_.container = std::move(container);
   field_stale_ = true;
 }
 

@@ -85,8 +85,12 @@ class School {
   /// Obstacles the fish stay outside of, and a closed mesh they stay inside (null: none).
   /// Either throws std::invalid_argument, changing nothing, if a fish's position would then
   /// lie inside an obstacle or outside the container.
-  void set_obstacles(std::shared_ptr<const TriangleMesh> mesh);
-  void set_container(std::shared_ptr<const TriangleMesh> mesh);
+  void set_obstacles(std::shared_ptr<const TriangleMesh> mesh) {
+    set_meshes(std::move(mesh), surroundings_.container, "obstacles");
+  }
+  void set_container(std::shared_ptr<const TriangleMesh> mesh) {
+    set_meshes(surroundings_.obstacles, std::move(mesh), "container");
+  }
   /// The predators now; between calls each moves on at its velocity.
   void set_predators(std::vector<Predator> predators) { surroundings_.predators = std::move(predators); }
   /// The school's target point or path (no points: none).
@@ -152,6 +156,10 @@ class School {
   // caller's order) inside an obstacle, outside the container or outside the box or sphere,
   // with these meshes; empty if none is.
   std::string misplaced(const float* positions_xyz, const TriangleMesh* obstacles, const TriangleMesh* container) const;
+  // Both meshes at once, or std::invalid_argument beginning `what`, changing nothing, if a fish
+  // would be on the wrong side of either.
+  void set_meshes(std::shared_ptr<const TriangleMesh> obstacles, std::shared_ptr<const TriangleMesh> container,
+                  const char* what);
   bool meshes_or_walls() const {
     return surroundings_.obstacles || surroundings_.container || params_.boundary != BoundaryShape::kNone;
   }
