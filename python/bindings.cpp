@@ -139,7 +139,7 @@ double real_argument(const char* name, const py::handle& value) {
   if (py::isinstance<py::bool_>(value)) {  // True is 1 to Python, never a time or a rate
     throw py::type_error(std::string(name) + " must be a number, got bool");
   }
-  if (PyLong_Check(value.ptr()) && !py::isinstance<py::bool_>(value)) {
+  if (PyLong_Check(value.ptr())) {
     const double d = PyLong_AsDouble(value.ptr());
     if (!(d == -1.0 && PyErr_Occurred())) return d;
     PyErr_Clear();
@@ -494,10 +494,11 @@ py::dict simulate(const SchoolParams& params, const py::object& frames_arg, cons
   // Predator paths: (P, frames, 3) float32, a position per recorded frame.
   // P is read off the array's first axis only once it is known to be an array of three axes.
   const bool hunted = !predator_paths.is_none();
-  if (hunted && !(py::isinstance<py::array>(predator_paths) && py::reinterpret_borrow<py::array>(predator_paths).ndim() == 3)) {
-    const std::string got = py::isinstance<py::array>(predator_paths)
-                                ? std::to_string(py::reinterpret_borrow<py::array>(predator_paths).ndim()) + " axes"
-                                : std::string(py::str(py::type::of(predator_paths).attr("__name__")));
+  const bool array = py::isinstance<py::array>(predator_paths);
+  const int axes = array ? int(py::reinterpret_borrow<py::array>(predator_paths).ndim()) : 0;
+  if (hunted && axes != 3) {
+    const std::string got = array ? std::to_string(axes) + " axes"
+                                  : std::string(py::str(py::type::of(predator_paths).attr("__name__")));
     throw py::value_error("predator paths must be a numpy array of shape (predators, " + std::to_string(frames) +
                           ", 3), got " + got);
   }
