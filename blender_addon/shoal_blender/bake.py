@@ -463,7 +463,7 @@ def _build(context, request, arrays, made, prog, materials=None):
     fish_names = ["%s_%0*d" % (name, digits, i) for i in range(count)]
     # The Actions before the fish: adding an Action's slot takes longer the more objects there
     # are (actions.new_action). Blender 5.0.1, 5,000 fish: 1.9 s of Actions made after them.
-    pending = [actions.new_action("%s_action" % n, n) for n in fish_names]
+    pending = [actions.new_action(_action_name(n), n) for n in fish_names]
     for channels in pending:
         _tag(channels.action, name, made)
 
@@ -506,7 +506,7 @@ def _build(context, request, arrays, made, prog, materials=None):
     for i, obj in enumerate(fish):
         channels = actions.assign_action(obj, pending[i])
         if obj.name != fish_names[i]:  # the name was taken by an object not of the school
-            channels.action.name = "%s_action" % obj.name
+            channels.action.name = _action_name(obj.name)
         for c, (path, index, group) in enumerate(layout):
             actions.write_keys(channels.add(path, index, group), co[i, c])
         if prog is not None and (i + 1) % 10 == 0:
@@ -523,6 +523,16 @@ def _build(context, request, arrays, made, prog, materials=None):
     }
 
 
+def _action_name(fish_name):
+    """The name a fish's Action is given."""
+    return "%s_action" % fish_name
+
+
+def _first_names(names):
+    """Up to three names, quoted, and "..." if there are more."""
+    return ", ".join("'%s'" % n for n in names[:3]) + (", ..." if len(names) > 3 else "")
+
+
 def _names_taken(name, collection, fish, fish_names, fish_actions):
     """Warnings for the names Blender had to change: a collection, objects or Actions of the
     user's already had them."""
@@ -533,13 +543,11 @@ def _names_taken(name, collection, fish, fish_names, fish_actions):
     taken = [obj.name for obj, wanted in zip(fish, fish_names) if obj.name != wanted]
     if taken:
         notes.append("%d of the fish's names were taken by objects of yours: those fish are "
-                     "named %s" % (len(taken), ", ".join("'%s'" % n for n in taken[:3])
-                                   + (", ..." if len(taken) > 3 else "")))
-    taken = [act.name for act, obj in zip(fish_actions, fish) if act.name != "%s_action" % obj.name]
+                     "named %s" % (len(taken), _first_names(taken)))
+    taken = [act.name for act, obj in zip(fish_actions, fish) if act.name != _action_name(obj.name)]
     if taken:
         notes.append("%d of the fish's Action names were taken by Actions of yours: those fish's "
-                     "Actions are named %s" % (len(taken), ", ".join("'%s'" % n for n in taken[:3])
-                                               + (", ..." if len(taken) > 3 else "")))
+                     "Actions are named %s" % (len(taken), _first_names(taken)))
     return notes
 
 
